@@ -14,7 +14,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// The main job: plan the climb (for now through stable key-frames) on the embedded
+    /// The main job: plan the climb (key-frames, transitions, collision-free motion, trajectory,
+    /// validation) on the embedded
     /// defaults (COMAN-23, the thesis's 0.275 m box, the shipped demonstration) and print a
     /// summary table; writes the plan folder with --out.
     Climb {
@@ -24,9 +25,15 @@ pub enum Command {
         /// A built-in scene (thesis_simulation, experiment_025, experiment_031) or a scene TOML.
         #[arg(long, default_value = "thesis_simulation")]
         scene: String,
-        /// A contact sequence (TOML or JSON); default: the shipped demonstration.
+        /// A contact sequence (TOML or JSON), or with --mapping a motion-capture recording;
+        /// default: the shipped demonstration.
         #[arg(long)]
         demo: Option<PathBuf>,
+        /// The --demo file is a recording (C3D, BVH, TRC, Motive CSV, CSV, DeepMimic): detect its
+        /// contacts with this mapping (a shipped name or a TOML path) on the scene's surfaces,
+        /// scaled to the robot by the leg-length ratio.
+        #[arg(long, requires = "demo")]
+        mapping: Option<String>,
         /// Contact optimisation: the thesis's gradient descent (default: as good here and faster) or L-BFGS.
         #[arg(long, value_enum, default_value = "gd")]
         method: MethodArg,
@@ -36,12 +43,77 @@ pub enum Command {
         /// Iteration limit of each state's contact optimisation.
         #[arg(long, default_value_t = 50)]
         max_iterations: usize,
-        /// Write the plan folder here (contact_sequence.json, keyframes.json, summary.json).
+        /// Write the plan folder here (contact_sequence.json, keyframes.json, transitions.json,
+        /// motion.json, trajectory.csv, summary.json).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Sampling rate of trajectory.csv (Hz); the spline in motion.json is exact at any rate.
+        #[arg(long, default_value_t = 100.0)]
+        rate: f64,
+        /// Largest joint velocity of the trajectory (rad/s).
+        #[arg(long, default_value_t = 0.05)]
+        max_velocity: f64,
+        /// Stop after planning: do not execute the motion in the simulator.
+        #[arg(long)]
+        no_simulate: bool,
         /// Print the summary as JSON instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// Execute a plan folder's motion.json in the physics simulator with the thesis's
+    /// controllers; writes simulation.json and simulation.svg and prints a summary.
+    Simulate {
+        /// The plan folder (holds motion.json; its scene.toml, if any, is the scene).
+        #[arg(long)]
+        plan: PathBuf,
+        /// Physics engine: rapier, or mujoco in a build with the `mujoco` feature.
+        #[arg(long, default_value = "rapier")]
+        engine: String,
+        /// Scene when the plan folder has no scene.toml: a built-in name or a TOML path
+        /// (default: thesis_simulation).
+        #[arg(long)]
+        scene: Option<String>,
+        /// Where to write the results (default: the plan folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Simulation settings (JSON; keys left out keep their defaults), e.g.
+        /// {"gravity_compensation": "off"} or {"pushes": [...]}.
+        #[arg(long)]
+        settings: Option<PathBuf>,
+    },
+    /// Plan at several box heights and execute each plan under perturbations (the box higher
+    /// or lower than planned, another friction, the robot started off), in parallel; prints a
+    /// success table and writes it as CSV with --out.
+    Sweep {
+        /// A built-in robot (coman, coman29) or a profile path.
+        #[arg(long, default_value = "coman")]
+        robot: String,
+        /// A built-in scene or a scene TOML (its first obstacle is the box).
+        #[arg(long, default_value = "thesis_simulation")]
+        scene: String,
+        /// A contact sequence (TOML or JSON); default: the shipped demonstration.
+        #[arg(long)]
+        demo: Option<PathBuf>,
+        /// Planned box heights (m), comma-separated; default: the scene's.
+        #[arg(long, value_delimiter = ',')]
+        heights: Vec<f64>,
+        /// Executed minus planned box height (m), comma-separated (the flag alone: none).
+        #[arg(long, value_delimiter = ',', num_args = 0.., allow_negative_numbers = true, default_values_t = [-0.03, 0.03])]
+        box_offsets: Vec<f64>,
+        /// Executed friction coefficients of the ground and the box, comma-separated (the flag
+        /// alone: none).
+        #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [0.5])]
+        frictions: Vec<f64>,
+        /// Executed start offsets (m; positive: nearer the box), comma-separated (the flag
+        /// alone: none).
+        #[arg(long, value_delimiter = ',', num_args = 0.., allow_negative_numbers = true, default_values_t = [-0.05, 0.05])]
+        start_offsets: Vec<f64>,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// Write the table as CSV here.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Facts about a robot: DOF, mass, heights, contact points, chains and their reach.
     Robot {
@@ -70,6 +142,23 @@ pub enum Command {
         /// Add each problem's per-iteration record (hard and soft error, damping, step).
         #[arg(long)]
         trace: bool,
+    },
+    /// Detect the contact sequence of a motion-capture recording (C3D, BVH, TRC, Motive CSV,
+    /// CSV, DeepMimic): print it as a table and write it with --out.
+    Detect {
+        /// The recording.
+        #[arg(long)]
+        mocap: PathBuf,
+        /// A shipped mapping (cmu41_c3d, cgspeed_cmu_bvh, iclone_cc3_bvh, deepmimic_humanoid3d)
+        /// or a mapping TOML path.
+        #[arg(long)]
+        mapping: String,
+        /// A built-in scene or a scene TOML; default: surfaces inferred from rest plateaus.
+        #[arg(long)]
+        scene: Option<String>,
+        /// Write the sequence here (.json or .toml).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 

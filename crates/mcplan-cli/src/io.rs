@@ -32,17 +32,30 @@ pub fn load_robot(spec: &str) -> Result<Robot> {
     let text = read_text(path)?;
     let profile = RobotProfile::from_toml(&text).with_context(|| format!("in {}", path.display()))?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let urdf_path = dir.join(&profile.urdf);
-    let urdf = read_text(&urdf_path)?;
+    let (urdf_path, urdf) = (dir.join(&profile.urdf), read_text(&dir.join(&profile.urdf))?);
+    let exact = profile.exact_collision_urdf.clone();
+    let robot = Robot::new(profile, &urdf, Some(&mut mesh_loader(&urdf_path)))
+        .with_context(|| format!("in {}", urdf_path.display()))?;
+    let Some(exact) = exact else {
+        return Ok(robot);
+    };
+    let exact_path = dir.join(&exact);
+    let exact_urdf = read_text(&exact_path)?;
+    robot
+        .with_exact_geometry(&exact_urdf, &mut mesh_loader(&exact_path))
+        .with_context(|| format!("in {}", exact_path.display()))
+}
+
+/// Reads the meshes a URDF at `urdf_path` names.
+fn mesh_loader(urdf_path: &Path) -> impl FnMut(&str) -> Result<Vec<u8>, String> {
     let urdf_dir = urdf_path
         .parent()
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("."));
-    let mut meshes = |name: &str| -> Result<Vec<u8>, String> {
+    move |name: &str| {
         let p = resolve_mesh(&urdf_dir, name);
         std::fs::read(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
-    };
-    Robot::new(profile, &urdf, Some(&mut meshes)).with_context(|| format!("in {}", urdf_path.display()))
+    }
 }
 
 /// Mesh names are relative to the URDF, or `package://PKG/rest`, read as `rest` next to it.
@@ -58,4 +71,37 @@ fn resolve_mesh(urdf_dir: &Path, name: &str) -> PathBuf {
     } else {
         urdf_dir.join(p)
     }
+}
+
+/// A built-in scene name or a scene TOML path.
+pub fn load_scene(spec: &str) -> Result<mcplan_scene::Scene> {
+    if let Some(s) = mcplan_scene::builtin(spec) {
+        return Ok(s);
+    }
+    let path = Path::new(spec);
+    if !path.exists() && !spec.contains('/') && !spec.ends_with(".toml") {
+        anyhow::bail!(
+            "unknown scene {spec:?} (built-in: {}; or give a scene TOML path)",
+            mcplan_scene::BUILTIN_SCENES.join(", ")
+        );
+    }
+    let text = read_text(path)?;
+    mcplan_scene::Scene::from_toml(&text).with_context(|| format!("{}", path.display()))
+}
+
+/// A shipped mapping name or a mapping TOML path.
+pub fn load_mapping(spec: &str) -> Result<mcplan_mocap::MappingProfile> {
+    if let Some(m) = mcplan_mocap::MappingProfile::builtin(spec) {
+        return Ok(m?);
+    }
+    let path = Path::new(spec);
+    if !path.exists() && !spec.contains('/') && !spec.ends_with(".toml") {
+        let names: Vec<&str> = mcplan_mocap::BUILTIN_MAPPINGS.iter().map(|(n, _)| *n).collect();
+        bail!(
+            "unknown mapping {spec:?} (built-in: {}; or give a mapping TOML path)",
+            names.join(", ")
+        );
+    }
+    let text = read_text(path)?;
+    mcplan_mocap::MappingProfile::from_toml(&text).with_context(|| format!("{}", path.display()))
 }

@@ -68,6 +68,34 @@ fn malformed_scenes_and_demonstrations_are_one_line_errors() {
         assert_eq!(run.code, 2, "{bad:?}: {}", run.stderr);
         assert!(run.stdout.is_empty() && !run.stderr.contains("panicked"));
     }
+    // A recording as the demonstration: the mapping needs --demo, must exist, and the file
+    // must be a recording.
+    let run = s.run(&["climb", "--mapping", "cmu41_c3d"]);
+    assert_eq!(run.code, 2, "{}", run.stderr);
+    let line = s
+        .run(&[
+            "climb",
+            "--demo",
+            bad_demo.to_str().unwrap(),
+            "--mapping",
+            "no_such_mapping",
+        ])
+        .error_line()
+        .to_string();
+    assert!(line.contains("no_such_mapping"), "{line}");
+    let line = s
+        .run(&["climb", "--demo", bad_demo.to_str().unwrap(), "--mapping", "cmu41_c3d"])
+        .error_line()
+        .to_string();
+    assert!(line.starts_with("mcplan: "), "{line}");
+    // Values clap accepts but the planner does not: one line, exit 1, nothing written.
+    let out = s.path("never");
+    for bad in ["--rate=0", "--rate=nan", "--max-velocity=-1", "--max-velocity=0"] {
+        let run = s.run(&["climb", bad, "--out", out.to_str().unwrap()]);
+        assert_eq!(run.code, 1, "{bad:?}: {}", run.stderr);
+        assert_eq!(run.stderr.lines().count(), 1, "{bad:?}: {}", run.stderr);
+        assert!(!out.exists(), "{bad:?} wrote a plan folder");
+    }
 }
 
 #[test]
@@ -81,6 +109,7 @@ fn the_default_climb_writes_its_plan_folder_and_honours_the_stopping_flags() {
         "delta-objective",
         "--max-iterations",
         "3",
+        "--no-simulate",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -106,4 +135,33 @@ fn the_default_climb_writes_its_plan_folder_and_honours_the_stopping_flags() {
         }
     }
     assert!(out.join("contact_sequence.json").exists());
+    // Demonstration to executed motion: the motion, its samples, validation and simulation.
+    let motion =
+        mcplan_trajectory::Motion::from_json(&std::fs::read_to_string(out.join("motion.json")).unwrap()).unwrap();
+    assert!(motion.duration > 10.0 && !motion.contact_phases.is_empty());
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("time,") && header.split(',').count() == 1 + motion.trajectory.joint_count());
+    // 100 Hz by default, the last row at the final time.
+    let rows = csv.lines().count() - 1;
+    assert!(
+        (rows as f64 - (motion.duration * 100.0).floor()).abs() <= 2.0,
+        "{rows} rows for {} s",
+        motion.duration
+    );
+    let transitions: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("transitions.json")).unwrap()).unwrap();
+    assert!(!transitions.as_array().unwrap().is_empty());
+    assert_eq!(summary["validation"]["rate_hz"], 100.0);
+    assert!(
+        summary["validation"]["min_com_margin"]["value"].as_f64().unwrap() > 0.0,
+        "{summary}"
+    );
+    for file in ["summary.json", "scene.toml"] {
+        assert!(out.join(file).exists(), "no {file}");
+    }
+    // The simulation stage is tests/execution.rs's (at three heights).
+    assert!(!out.join("simulation.json").exists());
+    let scene = mcplan_scene::Scene::from_toml(&std::fs::read_to_string(out.join("scene.toml")).unwrap()).unwrap();
+    assert_eq!(Some(scene), mcplan_scene::builtin("thesis_simulation"));
 }

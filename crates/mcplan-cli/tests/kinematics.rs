@@ -65,7 +65,9 @@ fn default_frames_are_the_contact_points() {
         .collect();
     assert_eq!(
         names,
-        ["LHand", "RHand", "LElbow", "RElbow", "LKnee", "RKnee", "LFoot", "RFoot"]
+        [
+            "LHand", "RHand", "LElbow", "RElbow", "LKnee", "RKnee", "LFoot", "RFoot", "LToe", "RToe"
+        ]
     );
 }
 

@@ -25,7 +25,11 @@ fn json_info_of_both_robots() {
         assert_eq!(v["dof"], dof);
         assert_eq!(v["chains"].as_array().unwrap().len(), 4);
         assert!(v["chains"][0]["reach"].as_f64().unwrap() > 0.3);
-        assert_eq!(v["contacts"].as_array().unwrap().len(), 8);
+        assert_eq!(
+            v["contacts"].as_array().unwrap().len(),
+            10,
+            "eight contact points and two toes"
+        );
     }
 }
 
@@ -80,4 +84,25 @@ fn usage_errors_exit_2() {
     assert_eq!(r.code, 2);
     let r = s.run(&["frobnicate"]);
     assert_eq!(r.code, 2);
+}
+
+#[test]
+fn a_missing_or_mismatched_exact_geometry_is_a_clear_error() {
+    let s = Sandbox::new();
+    let dir = util::assets().join("models/coman");
+    let text = std::fs::read_to_string(dir.join("coman.toml"))
+        .unwrap()
+        .replace("urdf = \"", &format!("urdf = \"{}/", dir.display()));
+    let run = |file: &str, urdf: &str| {
+        let p = s.write(file, &text.replace("coman_no_forearms.urdf\"", &format!("{urdf}\"")));
+        s.run(&["robot", "info", p.to_str().unwrap()]).error_line().to_string()
+    };
+    let line = run("missing.toml", "nowhere.urdf");
+    assert!(
+        line.starts_with("mcplan: cannot read") && line.contains("nowhere.urdf"),
+        "{line}"
+    );
+    // The 29-DOF robot's meshes are not this robot's tree.
+    let line = run("other.toml", "coman_no_xtion.urdf");
+    assert!(line.contains("same bodies and joints"), "{line}");
 }

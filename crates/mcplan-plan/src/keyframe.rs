@@ -11,7 +11,7 @@
 use std::time::Instant;
 
 use mcplan_geometry::{CollisionModel, ShapeRef, proximity};
-use mcplan_ik::{Clearance, ComPolygon, IkConstraints, IkProblem, IkSolver, IkStatus, Task, TaskKind};
+use mcplan_ik::{Clearance, IkConstraints, IkProblem, IkSolver, IkStatus, Task, TaskKind};
 use mcplan_model::math::{Iso3, Vec3, quat_to_xyzw};
 use mcplan_model::{BodyId, Data, forward_kinematics};
 use mcplan_robot::{Configuration, ContactKind, Robot};
@@ -70,6 +70,10 @@ pub struct KeyFrameSettings {
     pub posture_weight: f64,
     /// Weight of the soft task pulling the CoM to the support polygon's centroid.
     pub com_weight: f64,
+    /// Weight λ of `½λ‖X − D‖²`, which keeps a new contact near its demonstrated place `D`:
+    /// without it the supported mass follows the contact through the IK (a twist of the torso
+    /// brings the shoulder over the hand) and a hand can drift across to the other side.
+    pub demonstration_weight: f64,
     /// Contact angle below which a contact is in the support phase (deg).
     pub support_angle_deg: f64,
     /// Friction cone facets in the equilibrium test.
@@ -90,6 +94,7 @@ impl Default for KeyFrameSettings {
             clearance: 0.01,
             posture_weight: 0.01,
             com_weight: 1.0,
+            demonstration_weight: 0.5,
             support_angle_deg: 5.0,
             cone_facets: 8,
         }
@@ -225,13 +230,14 @@ impl<'a> KeyFramePlanner<'a> {
         // close as it can, and the optimiser's reach term then pulls its reference there (the
         // thesis: "the QP forces the solution to search only within the reachable reference").
         solver.settings.demote_unmet_hard = true;
+        let data = Data::new(&robot.model);
         Ok(Self {
             robot,
             scene,
             settings,
             collisions,
             solver,
-            data: Data::new(&robot.model),
+            data,
         })
     }
 
@@ -534,7 +540,11 @@ impl<'a> KeyFramePlanner<'a> {
 
 /// Where the mass a contact supports is: its chain's shoulder or hip (thesis §4.2.3), or the
 /// base for a contact on no chain.
-fn supported_mass(robot: &Robot, kin: &mcplan_model::Kinematics<'_>, contact: mcplan_robot::ContactId) -> Vec3 {
+pub(crate) fn supported_mass(
+    robot: &Robot,
+    kin: &mcplan_model::Kinematics<'_>,
+    contact: mcplan_robot::ContactId,
+) -> Vec3 {
     match robot.chain_of(contact) {
         Some(chain) => kin.world_from_frame(chain.supported_mass_frame).translation.vector,
         None => kin.world_from_body(BodyId(0)).translation.vector,
@@ -543,7 +553,7 @@ fn supported_mass(robot: &Robot, kin: &mcplan_model::Kinematics<'_>, contact: mc
 
 /// The world points where a contact touches its surface: the point itself for a point contact,
 /// the polygon's corners (placed by `placement`, the contact frame) for a surface contact.
-fn touch_points<'c>(
+pub(crate) fn touch_points<'c>(
     cp: &'c mcplan_robot::ContactPoint,
     placement: &'c Iso3,
     point: Vec3,
@@ -623,11 +633,13 @@ impl Evaluator<'_, '_> {
             let s = supported_mass(robot, &kin, h.contact);
             let r = kin.world_from_frame(cp.frame).translation.vector;
             let mut d_s2 = 0.0;
+            let lambda = self.planner.settings.demonstration_weight;
             for a in 0..2 {
                 let xa = clamped[2 * k + a];
                 let (ds, dr, dc) = (xa - s[a], xa - r[a], x[2 * k + a] - xa);
-                grad[2 * k + a] = 0.5 * (ds + dr) + WALL * dc;
-                f += 0.25 * (ds * ds + dr * dr) + 0.5 * WALL * dc * dc;
+                let dd = xa - h.demonstrated[a];
+                grad[2 * k + a] = 0.5 * (ds + dr) + WALL * dc + lambda * dd;
+                f += 0.25 * (ds * ds + dr * dr) + 0.5 * WALL * dc * dc + 0.5 * lambda * dd * dd;
                 d_s2 += ds * ds;
             }
             ls += w * d_s2.sqrt();
@@ -687,10 +699,7 @@ impl Evaluator<'_, '_> {
             .map(|k| (mcplan_model::JointId(k), self.posture_ref[model.base_nq() + k]))
             .collect();
         tasks.push(Task::soft(TaskKind::Posture { target: posture }, s.posture_weight));
-        let com_polygon = polygon.shrunk(s.com_margin).filter(|p| !p.is_degenerate()).map(|p| {
-            let (normals, offsets) = p.half_planes();
-            ComPolygon { normals, offsets }
-        });
+        let com_polygon = crate::hold::com_constraint(&polygon, s.com_margin);
         let mut clearance = Vec::new();
         let cm = &planner.collisions;
         // Bodies carrying a contact, and their neighbours in the tree, touch the obstacle.

@@ -17,20 +17,27 @@ fn check(
     cl_sol: &mut QpSolution,
 ) -> Result<(), String> {
     gi.solve_into(p, None, gi_sol).map_err(|e| e.to_string())?;
-    cl.solve_into(p, None, cl_sol).map_err(|e| e.to_string())?;
     if gi_sol.status != QpStatus::Optimal {
         return Err(format!("gi status {:?}", gi_sol.status));
-    }
-    if cl_sol.status != QpStatus::Optimal {
-        return Err(format!("clarabel status {:?}", cl_sol.status));
-    }
-    let dx = max_diff(&gi_sol.x, &cl_sol.x);
-    if dx > 1e-6 {
-        return Err(format!("|dx| = {dx:e}"));
     }
     let k = kkt_rel(p, gi_sol);
     if k > 1e-8 {
         return Err(format!("gi kkt {k:e}: {:?}", kkt_residuals(p, gi_sol)));
+    }
+    cl.solve_into(p, None, cl_sol).map_err(|e| e.to_string())?;
+    match cl_sol.status {
+        QpStatus::Optimal => {
+            let dx = max_diff(&gi_sol.x, &cl_sol.x);
+            if dx > 1e-6 {
+                return Err(format!("|dx| = {dx:e}"));
+            }
+        }
+        // The oracle's own numerical trouble (clarabel's interior point
+        // reports NumericalFailure on roughly one in a few thousand random
+        // problems). The problems are strictly convex, so GI's KKT residual
+        // above already certifies the unique optimum; nothing to compare.
+        QpStatus::NumericalFailure => {}
+        s => return Err(format!("clarabel status {s:?}")),
     }
     Ok(())
 }
@@ -132,4 +139,21 @@ proptest! {
         prop_assert!(max_diff(&cold_q.x, &warm_q.x) <= 1e-8);
         prop_assert!(kkt_rel(&q, &warm_q) <= 1e-8);
     }
+}
+
+/// The random problem on which clarabel reported NumericalFailure in CI
+/// (proptest case): GI must still solve it to a KKT point.
+#[test]
+fn problem_that_broke_the_oracle_is_solved_to_a_kkt_point() {
+    let dims = Dims {
+        n: 28,
+        m_eq: 12,
+        m_in: 12,
+        bounds: false,
+    };
+    let mut rng = Rng::new(6_257_746_048_603_939_186);
+    let p = random_problem(&mut rng, dims);
+    let sol = GoldfarbIdnani::default().solve(&p, None).unwrap();
+    assert_eq!(sol.status, QpStatus::Optimal);
+    assert!(kkt_rel(&p, &sol) <= 1e-10, "kkt {:e}", kkt_rel(&p, &sol));
 }

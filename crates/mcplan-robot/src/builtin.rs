@@ -1,5 +1,6 @@
 //! The robots shipped inside the binary: COMAN 23-DOF (`coman`) and 29-DOF (`coman29`).
-//! Their capsule URDFs and profiles are compiled in, so they need no files at run time.
+//! Their capsule URDFs and profiles are compiled in, so they need no files at run time; so
+//! are the mesh URDFs and the simplified collision meshes (840 KB) of their exact geometry.
 
 use crate::error::RobotError;
 use crate::profile::RobotProfile;
@@ -13,6 +14,48 @@ const COMAN_URDF: &str = include_str!("../../../assets/models/coman/coman_no_for
 const COMAN29_PROFILE: &str = include_str!("../../../assets/models/coman/coman29.toml");
 const COMAN29_URDF: &str = include_str!("../../../assets/models/coman/coman_no_xtion_capsules.urdf");
 
+const COMAN_EXACT_URDF: &str = include_str!("../../../assets/models/coman/coman_no_forearms.urdf");
+const COMAN29_EXACT_URDF: &str = include_str!("../../../assets/models/coman/coman_no_xtion.urdf");
+
+macro_rules! simple_meshes {
+    ($($name:literal),* $(,)?) => {
+        /// The simplified collision meshes the mesh URDFs name (`meshes/simple/NAME`).
+        const SIMPLE_MESHES: &[(&str, &[u8])] = &[
+            $(($name, include_bytes!(concat!("../../../assets/models/coman/meshes/simple/", $name)))),*
+        ];
+    };
+}
+simple_meshes!(
+    "Arm0.STL",
+    "Arm1.STL",
+    "Arm2.STL",
+    "Elbow.STL",
+    "Forearm0.STL",
+    "Forearm1.STL",
+    "Forearm2.STL",
+    "ForearmOld.STL",
+    "Leg0.STL",
+    "Leg1.STL",
+    "Leg2.STL",
+    "Leg3.STL",
+    "Leg4.STL",
+    "SoftHandOpen.STL",
+    "Torso1.STL",
+    "Torso2.STL",
+    "Torso3.STL",
+    "Waist.STL",
+);
+
+/// A compiled-in collision mesh by the name a built-in mesh URDF gives it.
+fn builtin_mesh(name: &str) -> Result<Vec<u8>, String> {
+    let file = name.strip_prefix("meshes/simple/").unwrap_or(name);
+    SIMPLE_MESHES
+        .iter()
+        .find(|(n, _)| *n == file)
+        .map(|(_, bytes)| bytes.to_vec())
+        .ok_or_else(|| format!("mesh {name:?} is not compiled in"))
+}
+
 /// The profile text and URDF text of a built-in robot.
 pub fn builtin_sources(name: &str) -> Option<(&'static str, &'static str)> {
     match name {
@@ -25,5 +68,10 @@ pub fn builtin_sources(name: &str) -> Option<(&'static str, &'static str)> {
 /// Loads a built-in robot by name.
 pub fn builtin(name: &str) -> Result<Robot, RobotError> {
     let (profile, urdf) = builtin_sources(name).ok_or_else(|| RobotError::UnknownBuiltin(name.to_string()))?;
-    Robot::new(RobotProfile::from_toml(profile)?, urdf, None)
+    let robot = Robot::new(RobotProfile::from_toml(profile)?, urdf, None)?;
+    let exact = match name {
+        "coman" => COMAN_EXACT_URDF,
+        _ => COMAN29_EXACT_URDF,
+    };
+    robot.with_exact_geometry(exact, &mut builtin_mesh)
 }

@@ -18,6 +18,12 @@ pub struct RobotProfile {
     pub urdf: String,
     /// Which collision shapes to use.
     pub collision: CollisionRepresentation,
+    /// A URDF of the same kinematic tree whose collision elements are the links' meshes
+    /// (relative to the profile file). Capsules over-approximate some links by centimetres
+    /// (COMAN's waist capsule by 3 cm at the thighs), so a self-collision between capsules is
+    /// confirmed on the convex hulls of these meshes before it is reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exact_collision_urdf: Option<String>,
     /// The URDF's root link, the floating base.
     pub base_frame: String,
     /// Frames used to report heights.

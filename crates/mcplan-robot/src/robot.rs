@@ -1,11 +1,13 @@
 //! A profile resolved against its model: names become ids once, here.
 
 use mcplan_model::math::{Iso3, Vec3, iso};
+use mcplan_model::shape::CollisionShape;
 use mcplan_model::testing::SplitMix64;
 use mcplan_model::{
     Data, FrameId, JointId, Model, RootJoint, UrdfOptions, configuration, forward_kinematics, model_from_urdf,
 };
 use nalgebra::{DVector, Rotation3};
+use std::sync::Arc;
 
 use crate::error::RobotError;
 use crate::profile::{CollisionRepresentation, ContactKind, RobotProfile};
@@ -70,6 +72,9 @@ pub struct Robot {
     pub self_positioning_joints: Vec<JointId>,
     /// Landmark frames: sole, knee, hip, shoulder.
     pub landmarks: [FrameId; 4],
+    /// The links' exact collision shapes (meshes), per body in [`Model::bodies`] order, when
+    /// the profile names an `exact_collision_urdf` (see [`Robot::with_exact_geometry`]).
+    pub exact_collisions: Option<Arc<Vec<Vec<CollisionShape>>>>,
 }
 
 impl Robot {
@@ -247,11 +252,59 @@ impl Robot {
             impedance_joints,
             self_positioning_joints,
             landmarks,
+            exact_collisions: None,
         };
         for k in 0..robot.chains.len() {
             robot.chains[k].reach = measure_reach(&robot, k)?;
         }
         Ok(robot)
+    }
+
+    /// Adds the exact collision geometry read from `urdf` (the profile's
+    /// `exact_collision_urdf`, collision meshes supplied by `meshes`). Its tree must be this
+    /// robot's: the same bodies in the same order and the same joints.
+    pub fn with_exact_geometry(
+        mut self,
+        urdf: &str,
+        meshes: &mut mcplan_model::MeshLoader<'_>,
+    ) -> Result<Self, RobotError> {
+        let options = UrdfOptions {
+            root: RootJoint::FreeFlyer,
+            cylinders_as_capsules: false,
+        };
+        let exact = model_from_urdf(urdf, &options, Some(meshes))?;
+        let same_tree = exact.bodies.len() == self.model.bodies.len()
+            && exact
+                .bodies
+                .iter()
+                .zip(&self.model.bodies)
+                .all(|(a, b)| a.name == b.name && a.parent == b.parent)
+            && exact.joints.len() == self.model.joints.len()
+            && exact
+                .joints
+                .iter()
+                .zip(&self.model.joints)
+                .all(|(a, b)| a.name == b.name);
+        if !same_tree {
+            return Err(RobotError::Invalid {
+                profile: self.profile.name.clone(),
+                message: "exact_collision_urdf does not have the same bodies and joints as the URDF".into(),
+            });
+        }
+        self.exact_collisions = Some(Arc::new(exact.bodies.into_iter().map(|b| b.collisions).collect()));
+        Ok(self)
+    }
+
+    /// The model with its exact collision shapes in place of the profile's, if it has them:
+    /// the same frames and joints, so [`Kinematics`](mcplan_model::Kinematics) of one are the
+    /// kinematics of the other.
+    pub fn exact_collision_model(&self) -> Option<Model> {
+        let shapes = self.exact_collisions.as_ref()?;
+        let mut model = self.model.clone();
+        for (body, s) in model.bodies.iter_mut().zip(shapes.iter()) {
+            body.collisions = s.clone();
+        }
+        Some(model)
     }
 
     /// Resolves a frame name given by a user: a contact point name first (`LFoot` is the

@@ -124,8 +124,9 @@ fn reaches_lie_between_the_zero_posture_and_the_straightened_chain() {
         );
     }
     let leg = r.chain("left_leg").unwrap().reach;
-    // Straight leg (0.427 m hip–ankle + 0.09 m ankle–sole) abducted 60° about the hip offset.
-    assert!((0.55..0.57).contains(&leg), "leg reach {leg}");
+    // Straight leg from the hip joint's centre (the supported mass): 0.427 m hip–ankle +
+    // 0.09 m ankle–sole.
+    assert!((0.51..0.525).contains(&leg), "leg reach {leg}");
 }
 
 #[test]
@@ -144,7 +145,7 @@ fn contact_names_win_over_link_names_and_urdf_prefix_reaches_the_link() {
 #[test]
 fn the_forearm_support_ball_sits_on_the_forearm_axis() {
     // 23-DOF: the hand ball on the rigid forearm's end, the elbow ball on the elbow housing of
-    // the same body, so the pair moves rigidly: 0.180 m apart at any elbow angle.
+    // the same body, so the pair moves rigidly: 0.165 m apart at any elbow angle.
     let r = builtin("coman").unwrap();
     let m = &r.model;
     let mut d = Data::new(m);
@@ -152,7 +153,7 @@ fn the_forearm_support_ball_sits_on_the_forearm_axis() {
     let p = |n: &str| kin.world_from_frame(r.frame_id(n).unwrap()).translation.vector;
     let (hand, elbow) = (p("LHand"), p("LElbow"));
     let d0 = (hand - elbow).norm();
-    assert!((d0 - 0.1798).abs() < 1e-3, "{d0}");
+    assert!((d0 - 0.1646).abs() < 1e-3, "{d0}");
     let mut q = neutral(m);
     q[m.q_index(m.joint_id("LElbj").unwrap())] = -1.2;
     let kin = forward_kinematics(m, &mut d, &q).unwrap();
@@ -161,9 +162,52 @@ fn the_forearm_support_ball_sits_on_the_forearm_axis() {
         ((p("LHand") - p("LElbow")).norm() - d0).abs() < 1e-12,
         "the pair is rigid"
     );
-    // The elbow ball encloses the elbow housing's capsule (r 0.0432 + half-length 0.0170), so
-    // resting on it never sinks the housing into the surface.
-    assert_eq!(r.contact(r.contact_id("LElbow").unwrap()).radius, 0.0602);
+    // The elbow ball is the distal end sphere of the elbow housing's capsule, so a plan that
+    // rests the ball on a surface rests the collision model (and the simulated robot) there.
+    // (The ball used to enclose the whole capsule: with the forearm flat the housing then
+    // hovered 8-14 mm above the box and the simulated arms carried no weight.)
+    for side in ["L", "R"] {
+        let c = r.contact(r.contact_id(&format!("{side}Elbow")).unwrap());
+        let f = m.frame(c.frame);
+        let body = &m.bodies[f.body.0];
+        let capsule = body
+            .collisions
+            .iter()
+            .find_map(|s| match s.geometry {
+                mcplan_model::shape::Geometry::Capsule { radius, half_length } => {
+                    Some((s.body_from_shape, radius, half_length))
+                }
+                _ => None,
+            })
+            .expect("the elbow link has a capsule");
+        let (shape, radius, half_length) = capsule;
+        let ball = f.body_from_frame.translation.vector;
+        let end = shape
+            .transform_point(&nalgebra::Point3::new(0.0, 0.0, -half_length))
+            .coords;
+        let other = shape
+            .transform_point(&nalgebra::Point3::new(0.0, 0.0, half_length))
+            .coords;
+        let (near, _) = if (end - ball).norm() < (other - ball).norm() {
+            (end, other)
+        } else {
+            (other, end)
+        };
+        assert!(
+            (near - ball).norm() < 1e-3,
+            "{side}Elbow ball {ball:?} vs capsule end {near:?}"
+        );
+        assert!(
+            (c.radius - radius).abs() < 1e-3,
+            "{side}Elbow radius {} vs {radius}",
+            c.radius
+        );
+        // Distal: the end toward the hand.
+        let hand = m.frame(r.contact(r.contact_id(&format!("{side}Hand")).unwrap()).frame);
+        assert_eq!(hand.body, f.body);
+        let h = hand.body_from_frame.translation.vector;
+        assert!((near - h).norm() < (shape.translation.vector - h).norm());
+    }
 }
 
 fn coman_profile_with(edit: impl Fn(&str) -> String) -> Result<Robot, mcplan_robot::RobotError> {
@@ -195,4 +239,34 @@ fn malformed_profiles_are_clear_errors() {
     assert!(e.to_string().contains("at least 3"), "{e}");
     assert!(RobotProfile::from_toml("not = [toml").is_err());
     assert!(!e.to_string().contains('\n'));
+}
+
+#[test]
+fn exact_geometry_is_the_same_tree_with_mesh_hulls() {
+    for name in ["coman", "coman29"] {
+        let r = builtin(name).unwrap();
+        let exact = r.exact_collision_model().expect("built-ins carry their meshes");
+        assert_eq!(exact.bodies.len(), r.model.bodies.len());
+        assert_eq!(exact.frames.len(), r.model.frames.len());
+        // Capsules in the model, meshes in the exact geometry, on the waist at least.
+        let waist = r
+            .model
+            .bodies
+            .iter()
+            .position(|b| b.collisions.iter().any(|s| s.link == "Waist"))
+            .unwrap();
+        let is_mesh =
+            |s: &mcplan_model::shape::CollisionShape| matches!(s.geometry, mcplan_model::shape::Geometry::Mesh { .. });
+        assert!(!r.model.bodies[waist].collisions.iter().any(is_mesh));
+        assert!(exact.bodies[waist].collisions.iter().any(is_mesh), "{name}");
+    }
+    // Another robot's tree is refused.
+    let coman = builtin("coman").unwrap();
+    let (_, urdf29) = builtin_sources("coman29").unwrap();
+    let mut no_meshes = |_: &str| -> Result<Vec<u8>, String> { Ok(Vec::new()) };
+    let err = coman
+        .with_exact_geometry(urdf29, &mut no_meshes)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("same bodies and joints"), "{err}");
 }

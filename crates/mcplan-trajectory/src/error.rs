@@ -65,6 +65,9 @@ pub enum TrajectoryError {
         /// The limit, [`crate::MAX_SAMPLES`].
         limit: usize,
     },
+    /// A motion's parts disagree or its file is malformed.
+    #[error("motion: {0}")]
+    Motion(String),
     /// Writing the CSV output failed.
     #[error("trajectory: writing CSV failed: {0}")]
     Io(String),

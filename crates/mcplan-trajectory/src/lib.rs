@@ -28,10 +28,14 @@
 //! # Ok::<(), mcplan_trajectory::TrajectoryError>(())
 //! ```
 //!
-//! This crate knows nothing of robots, contacts or plans: joints are names and numbers.
+//! [`Motion`] is the artifact a plan hands to a controller or simulator (`motion.json`): the
+//! spline, the start configuration, the planned base poses and the contact phases. This crate
+//! knows nothing of how a plan is made: joints, contacts and surfaces are names and numbers.
 
 mod error;
+mod motion;
 mod trajectory;
 
 pub use error::TrajectoryError;
+pub use motion::{BasePlacement, Motion, NamedConfiguration, SupportInterval, WaypointKind, WaypointLabel};
 pub use trajectory::{MAX_SAMPLES, Trajectory, TrajectorySettings};

@@ -275,6 +275,14 @@ impl Trajectory {
         out.flush().map_err(io)
     }
 
+    /// Where `t` (clamped to `[0, duration]`) falls: the segment index `k` and the blend
+    /// `h ∈ [0, 1]` of its cubic, so that every joint is `q_k + (q_{k+1} − q_k)·h`. All joints
+    /// of a segment share `h`, so anything attached to the waypoints (a base pose) can be
+    /// interpolated in step with them. `None` for a single waypoint.
+    pub fn blend_at(&self, t: f64) -> Option<(usize, f64)> {
+        self.locate(t).map(|(k, s, _)| (k, s * s * (3.0 - 2.0 * s)))
+    }
+
     /// The segment containing `t` (clamped), the phase `s ∈ [0, 1]` in it and its duration;
     /// `None` when there is no segment (a single waypoint).
     fn locate(&self, t: f64) -> Option<(usize, f64, f64)> {

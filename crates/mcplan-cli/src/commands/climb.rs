@@ -1,21 +1,25 @@
-//! `mcplan climb`: the main job. Today it runs retargeting and contact optimisation into stable
-//! key-frames; transitions, motion and simulation join as their stages land.
+//! `mcplan climb`: the main job, demonstration to trajectory: retargeting, contact optimisation
+//! into stable key-frames, transitions and collision-free motion, the velocity-limited
+//! trajectory and its validation at 100 Hz. Simulation joins when its stage lands.
 
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
 use mcplan_plan::{
-    ContactSequence, KeyFramePlanner, KeyFrameSettings, KeyFrameStatus, KeyFrames, Method, StopRule, retarget,
+    ContactSequence, KeyFramePlanner, KeyFrameSettings, KeyFrameStatus, KeyFrames, Method, MotionPlan, MotionPlanner,
+    MotionSettings, StopRule, ValidationReport, ValidationSettings, retarget, validate,
 };
 use mcplan_scene::Scene;
+use mcplan_trajectory::TrajectorySettings;
 use serde::Serialize;
 
 use crate::args::{MethodArg, StopArg};
 
 /// The shipped demonstration, compiled in so `mcplan climb` needs no files.
-const DEFAULT_DEMO: &str = include_str!("../../../../demos/climb_box.toml");
+pub(crate) const DEFAULT_DEMO: &str = include_str!("../../../../demos/climb_box.toml");
 
 #[derive(Serialize)]
 struct Summary<'a> {
@@ -26,7 +30,37 @@ struct Summary<'a> {
     states: usize,
     stable: usize,
     total_ms: f64,
+    /// Wall time of each stage (ms).
+    stages_ms: StageTimes,
     keyframes: Vec<Row>,
+    transitions: usize,
+    moves: usize,
+    waypoints: usize,
+    duration_s: f64,
+    validation: ValidationReport,
+    /// The simulated execution (absent with --no-simulate).
+    simulation: Option<SimulationSummary>,
+}
+
+/// What `summary.json` says of the simulation (the whole report is `simulation.json`).
+#[derive(Serialize)]
+struct SimulationSummary {
+    success: bool,
+    outcome: String,
+    fell: bool,
+    contact_losses: usize,
+    unplanned_contacts: usize,
+    tracking_rms_max: f64,
+    real_time_factor: f64,
+}
+
+#[derive(Serialize, Default, Clone, Copy)]
+struct StageTimes {
+    retarget: f64,
+    keyframes: f64,
+    motion: f64,
+    validation: f64,
+    simulation: f64,
 }
 
 #[derive(Serialize)]
@@ -49,6 +83,8 @@ pub struct Options<'a> {
     pub scene: &'a str,
     /// Demonstration path (default: the shipped one).
     pub demo: Option<&'a Path>,
+    /// The demonstration is a recording, read with this mapping.
+    pub mapping: Option<&'a str>,
     /// Contact optimiser.
     pub method: MethodArg,
     /// Stopping rule.
@@ -57,6 +93,12 @@ pub struct Options<'a> {
     pub max_iterations: usize,
     /// Plan folder.
     pub out: Option<&'a Path>,
+    /// Rate of trajectory.csv (Hz).
+    pub rate: f64,
+    /// Velocity limit of the trajectory (rad/s).
+    pub max_velocity: f64,
+    /// Execute the motion in the simulator.
+    pub simulate: bool,
     /// JSON summary.
     pub json: bool,
 }
@@ -65,9 +107,13 @@ pub struct Options<'a> {
 pub fn run(o: &Options) -> Result<String> {
     let (robot_spec, scene_spec, demo, method, out, json) = (o.robot, o.scene, o.demo, o.method, o.out, o.json);
     let robot = crate::io::load_robot(robot_spec)?;
-    let scene = load_scene(scene_spec)?;
-    let (sequence, demo_name) = match demo {
-        Some(path) => {
+    let scene = crate::io::load_scene(scene_spec)?;
+    let (sequence, demo_name) = match (demo, o.mapping) {
+        (Some(path), Some(mapping)) => (
+            recording_sequence(path, mapping, &robot, &scene)?,
+            path.display().to_string(),
+        ),
+        (Some(path), None) => {
             let text = crate::io::read_text(path)?;
             let seq = if path.extension().is_some_and(|e| e == "json") {
                 ContactSequence::from_json(&text)
@@ -77,13 +123,26 @@ pub fn run(o: &Options) -> Result<String> {
             .with_context(|| format!("{}", path.display()))?;
             (seq, path.display().to_string())
         }
-        None => (
+        (None, _) => (
             ContactSequence::from_toml(DEFAULT_DEMO)?,
             "demos/climb_box.toml (built in)".to_string(),
         ),
     };
+    if !(o.rate.is_finite() && o.rate > 0.0) {
+        bail!("--rate must be a positive number of Hz, not {}", o.rate);
+    }
+    let trajectory = TrajectorySettings {
+        max_velocity: o.max_velocity,
+        ..TrajectorySettings::default()
+    };
+    trajectory.validate().context("--max-velocity")?;
+    let progress = stage_bar();
     let start = Instant::now();
+    let mut times = StageTimes::default();
+    progress.set_message("retargeting the demonstration");
     let retargeted = retarget(&sequence, &robot, &scene)?;
+    times.retarget = lap(&start, 0.0);
+    progress.inc(1);
     let settings = KeyFrameSettings {
         method: match method {
             MethodArg::Lbfgs => Method::Lbfgs,
@@ -96,12 +155,63 @@ pub fn run(o: &Options) -> Result<String> {
         max_iterations: o.max_iterations,
         ..KeyFrameSettings::default()
     };
+    progress.set_message("optimising contacts into key-frames");
     let keyframes = KeyFramePlanner::new(&robot, &scene, settings)?.plan(&retargeted)?;
+    times.keyframes = lap(&start, times.retarget);
+    progress.inc(1);
+    if let Err(e) = check_climbable(&keyframes) {
+        progress.finish_and_clear();
+        if let Some(dir) = out {
+            write_plan(dir, &retargeted, &keyframes, None)?;
+        }
+        return Err(e);
+    }
+    progress.set_message("transitions and collision-free motion");
+    let motion_settings = MotionSettings {
+        trajectory,
+        ..MotionSettings::default()
+    };
+    let plan = MotionPlanner::new(&robot, &scene, motion_settings)?.plan(&keyframes);
+    times.motion = lap(&start, times.retarget + times.keyframes);
+    progress.inc(1);
+    let plan = match plan {
+        Ok(p) => p,
+        Err(e) => {
+            progress.finish_and_clear();
+            return Err(e.into());
+        }
+    };
+    progress.set_message("validating the trajectory at 100 Hz");
+    let validation = validate(
+        &robot,
+        &scene,
+        &plan.motion,
+        &ValidationSettings {
+            max_velocity: o.max_velocity,
+            ..ValidationSettings::default()
+        },
+    )?;
+    times.validation = lap(&start, times.retarget + times.keyframes + times.motion);
+    progress.inc(1);
+    let simulation = if o.simulate {
+        progress.set_message(format!("simulating {:.0} s at 1 kHz (rapier)", plan.motion.duration));
+        let before = times.retarget + times.keyframes + times.motion + times.validation;
+        let report = mcplan_sim::simulate(&robot, &scene, &plan.motion, &mcplan_sim::SimulationSettings::default());
+        times.simulation = lap(&start, before);
+        match report {
+            Ok(r) => Some(r),
+            Err(e) => {
+                progress.finish_and_clear();
+                return Err(e.into());
+            }
+        }
+    } else {
+        None
+    };
+    progress.inc(1);
+    progress.finish_and_clear();
     let total_ms = start.elapsed().as_secs_f64() * 1e3;
 
-    if let Some(dir) = out {
-        write_plan(dir, &retargeted, &keyframes)?;
-    }
     let summary = summarise(
         &robot.model.name,
         &scene,
@@ -109,30 +219,85 @@ pub fn run(o: &Options) -> Result<String> {
         demo_name,
         settings.method,
         &keyframes,
+        &plan,
+        validation,
+        simulation.as_ref(),
         total_ms,
+        times,
     );
+    if let Some(dir) = out {
+        write_plan(
+            dir,
+            &retargeted,
+            &keyframes,
+            Some(Written {
+                plan: &plan,
+                summary: &summary,
+                rate: o.rate,
+                scene: &scene,
+                simulation: simulation.as_ref(),
+            }),
+        )?;
+    }
     let text = if json {
         serde_json::to_string_pretty(&summary)? + "\n"
     } else {
         table(&summary)
     };
-    check_climbable(&keyframes)?;
     Ok(text)
 }
 
-fn load_scene(spec: &str) -> Result<Scene> {
-    if let Some(s) = mcplan_scene::builtin(spec) {
-        return Ok(s);
-    }
-    let path = Path::new(spec);
-    if !path.exists() && !spec.contains('/') && !spec.ends_with(".toml") {
+/// The contact sequence of a motion-capture recording on the scene's surfaces, scaled to the
+/// robot by the ratio of leg lengths (the robot's straight leg from hip joint to sole, over the
+/// demonstrator's measured one).
+fn recording_sequence(
+    path: &Path,
+    mapping: &str,
+    robot: &mcplan_robot::Robot,
+    scene: &Scene,
+) -> Result<ContactSequence> {
+    let mapping = crate::io::load_mapping(mapping)?;
+    let detection = mcplan_mocap::contact_sequence_from_file(
+        path,
+        &mapping,
+        Some(scene),
+        &mcplan_mocap::DetectionSettings::default(),
+    )
+    .with_context(|| format!("{}", path.display()))?;
+    // The legs: the chains that end in a sole (a surface contact).
+    let robot_leg = robot
+        .chains
+        .iter()
+        .filter(|c| {
+            c.contacts
+                .iter()
+                .any(|&k| robot.contact(k).kind != mcplan_robot::ContactKind::Point)
+        })
+        .map(|c| c.reach)
+        .fold(f64::NAN, f64::max);
+    let Some(scale) = detection.retarget_scale(robot_leg) else {
         bail!(
-            "unknown scene {spec:?} (built-in: {}; or give a scene TOML path)",
-            mcplan_scene::BUILTIN_SCENES.join(", ")
+            "{}: the demonstrator's leg length could not be measured (no hip or foot points), so it cannot be scaled to the robot",
+            path.display()
         );
+    };
+    let mut sequence = detection.sequence;
+    sequence.scale = scale;
+    Ok(sequence)
+}
+
+/// A progress bar over the five stages, on stderr (hidden when it is not a terminal).
+fn stage_bar() -> ProgressBar {
+    let bar = ProgressBar::new(5);
+    if let Ok(style) = ProgressStyle::with_template("{bar:20} {pos}/{len} {msg}") {
+        bar.set_style(style);
     }
-    let text = crate::io::read_text(path)?;
-    Scene::from_toml(&text).with_context(|| format!("{}", path.display()))
+    bar
+}
+
+/// Milliseconds since `start`, less what earlier stages took.
+fn lap(start: &Instant, before_ms: f64) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3 - before_ms
 }
 
 /// The climb needs its final state (on the obstacle) and at least half of all states stable.
@@ -159,20 +324,47 @@ fn check_climbable(k: &KeyFrames) -> Result<()> {
     Ok(())
 }
 
-fn write_plan(dir: &Path, sequence: &ContactSequence, keyframes: &KeyFrames) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+/// What the plan folder holds beyond the key-frames.
+struct Written<'a> {
+    plan: &'a MotionPlan,
+    summary: &'a Summary<'a>,
+    rate: f64,
+    scene: &'a Scene,
+    simulation: Option<&'a mcplan_sim::SimulationReport>,
+}
+
+fn write_plan(dir: &Path, sequence: &ContactSequence, keyframes: &KeyFrames, motion: Option<Written>) -> Result<()> {
     // Serialise everything first, then write: a failure leaves no half-written folder behind.
-    let files = [
-        ("contact_sequence.json", serde_json::to_string_pretty(sequence)?),
-        ("keyframes.json", serde_json::to_string_pretty(keyframes)?),
+    let mut files = vec![
+        ("contact_sequence.json", serde_json::to_string_pretty(sequence)? + "\n"),
+        ("keyframes.json", serde_json::to_string_pretty(keyframes)? + "\n"),
     ];
+    if let Some(w) = motion {
+        let mut csv = Vec::new();
+        w.plan.motion.trajectory.write_csv(w.rate, &mut csv)?;
+        files.push((
+            "transitions.json",
+            serde_json::to_string_pretty(&w.plan.transitions)? + "\n",
+        ));
+        files.push(("motion.json", serde_json::to_string_pretty(&w.plan.motion)? + "\n"));
+        files.push(("trajectory.csv", String::from_utf8(csv)?));
+        // The scene the plan is for, so `mcplan simulate --plan DIR` runs it there.
+        files.push(("scene.toml", toml::to_string(w.scene)?));
+        if let Some(r) = w.simulation {
+            files.push(("simulation.json", r.to_json()));
+            files.push(("simulation.svg", mcplan_sim::plot_svg(r)?));
+        }
+        files.push(("summary.json", serde_json::to_string_pretty(w.summary)? + "\n"));
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     for (name, text) in files {
         let path = dir.join(name);
-        std::fs::write(&path, text + "\n").with_context(|| format!("cannot write {}", path.display()))?;
+        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)]
 fn summarise<'a>(
     robot: &'a str,
     scene: &Scene,
@@ -180,7 +372,11 @@ fn summarise<'a>(
     demonstration: String,
     method: Method,
     k: &KeyFrames,
+    plan: &MotionPlan,
+    validation: ValidationReport,
+    simulation: Option<&mcplan_sim::SimulationReport>,
     total_ms: f64,
+    stages_ms: StageTimes,
 ) -> Summary<'a> {
     Summary {
         robot,
@@ -190,6 +386,21 @@ fn summarise<'a>(
         states: k.states.len(),
         stable: k.stable().count(),
         total_ms,
+        stages_ms,
+        transitions: plan.transitions.len(),
+        moves: plan.transitions.iter().map(|t| t.moves.len()).sum(),
+        waypoints: plan.motion.trajectory.waypoints.len(),
+        duration_s: plan.motion.duration,
+        validation,
+        simulation: simulation.map(|r| SimulationSummary {
+            success: r.success,
+            outcome: r.outcome.clone(),
+            fell: r.fell.is_some(),
+            contact_losses: r.contact_losses.len(),
+            unplanned_contacts: r.unplanned_contacts.len(),
+            tracking_rms_max: r.tracking_rms_max,
+            real_time_factor: r.real_time_factor,
+        }),
         keyframes: k
             .states
             .iter()
@@ -242,6 +453,85 @@ fn table(s: &Summary) -> String {
         if let Some(reason) = &r.reason {
             let _ = writeln!(t, "{:>5}  skipped: {reason}", "");
         }
+    }
+    let st = &s.stages_ms;
+    let _ = writeln!(
+        t,
+        "motion: {} transitions, {} contact moves, {} postures, {:.1} s of trajectory \
+         (stages: retarget {:.1} ms, key-frames {:.1} ms, motion {:.1} ms, validation {:.1} ms)",
+        s.transitions, s.moves, s.waypoints, s.duration_s, st.retarget, st.keyframes, st.motion, st.validation
+    );
+    let v = &s.validation;
+    let _ = writeln!(
+        t,
+        "validation at {} Hz ({} samples): {}",
+        v.rate_hz,
+        v.samples,
+        if v.passed { "passed" } else { "FAILED" }
+    );
+    let rows = [
+        (
+            "joint-limit violation",
+            v.joint_limit_violation.value,
+            "rad",
+            &v.joint_limit_violation,
+        ),
+        ("peak joint speed", v.max_velocity.value, "rad/s", &v.max_velocity),
+        ("min CoM margin", v.min_com_margin.value, "m", &v.min_com_margin),
+        ("max contact slip", v.max_contact_slip.value, "m", &v.max_contact_slip),
+        (
+            "max penetration (free links)",
+            v.max_penetration.value.max(0.0),
+            "m",
+            &v.max_penetration,
+        ),
+        (
+            "max penetration (at contacts)",
+            v.max_contact_penetration.value.max(0.0),
+            "m",
+            &v.max_contact_penetration,
+        ),
+        (
+            "max self-penetration",
+            v.max_self_penetration.value.max(0.0),
+            "m",
+            &v.max_self_penetration,
+        ),
+        (
+            "capsule self-overlap (info)",
+            v.max_capsule_self_overlap.value.max(0.0),
+            "m",
+            &v.max_capsule_self_overlap,
+        ),
+        (
+            "min clearance (free links)",
+            v.min_clearance.value,
+            "m",
+            &v.min_clearance,
+        ),
+    ];
+    for (name, value, unit, e) in rows {
+        let _ = writeln!(
+            t,
+            "  {name:<30} {value:>10.4} {unit:<5} at {:>7.2} s  {}",
+            e.time, e.what
+        );
+    }
+    for f in &v.failures {
+        let _ = writeln!(t, "  failed: {f}");
+    }
+    if let Some(sim) = &s.simulation {
+        let _ = writeln!(
+            t,
+            "simulation (rapier, 1 kHz, {:.1} s): {} — {}; {} contact losses, {} unplanned contacts, worst tracking RMS {:.3} rad, {:.1}× real time",
+            st.simulation / 1e3,
+            if sim.success { "success" } else { "FAILED" },
+            sim.outcome,
+            sim.contact_losses,
+            sim.unplanned_contacts,
+            sim.tracking_rms_max,
+            sim.real_time_factor
+        );
     }
     t
 }

@@ -1,9 +1,12 @@
 //! One module per verb; each returns the text to print.
 
 mod climb;
+mod detect;
 mod ik;
 mod kinematics;
 mod robot;
+mod simulate;
+mod sweep;
 
 use anyhow::Result;
 
@@ -17,19 +20,72 @@ pub fn run(cli: &Cli) -> Result<String> {
         } => robot::info(robot, *json),
         Command::Kinematics { robot, config, frames } => kinematics::run(robot, config, frames),
         Command::Ik { problem, trace } => ik::run(problem, *trace),
+        Command::Sweep {
+            robot,
+            scene,
+            demo,
+            heights,
+            box_offsets,
+            frictions,
+            start_offsets,
+            jobs,
+            out,
+        } => sweep::run(&sweep::Options {
+            robot,
+            scene,
+            demo: demo.as_deref(),
+            heights,
+            box_offsets,
+            frictions,
+            start_offsets,
+            jobs: *jobs,
+            out: out.as_deref(),
+        }),
+        Command::Detect {
+            mocap,
+            mapping,
+            scene,
+            out,
+        } => detect::run(&detect::Options {
+            mocap,
+            mapping,
+            scene: scene.as_deref(),
+            out: out.as_deref(),
+        }),
+        Command::Simulate {
+            plan,
+            engine,
+            scene,
+            out,
+            settings,
+        } => simulate::run(&simulate::Options {
+            plan,
+            engine,
+            scene: scene.as_deref(),
+            out: out.as_deref(),
+            settings: settings.as_deref(),
+        }),
         Command::Climb {
             robot,
             scene,
             demo,
+            mapping,
             method,
             stop,
             max_iterations,
             out,
+            rate,
+            max_velocity,
+            no_simulate,
             json,
         } => climb::run(&climb::Options {
+            rate: *rate,
+            max_velocity: *max_velocity,
+            simulate: !*no_simulate,
             robot,
             scene,
             demo: demo.as_deref(),
+            mapping: mapping.as_deref(),
             method: *method,
             stop: *stop,
             max_iterations: *max_iterations,

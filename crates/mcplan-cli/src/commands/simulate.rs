@@ -1,0 +1,90 @@
+//! `mcplan simulate --plan DIR`: execute a plan folder's `motion.json` in the physics
+//! simulator and write `simulation.json` and `simulation.svg`.
+//!
+//! The scene is, in order: the plan folder's own `scene.toml` (what the motion was planned
+//! for), else `--scene` (a built-in name or a TOML path), else the built-in
+//! `thesis_simulation`. A plan folder carries its scene so a replay cannot silently run in
+//! another world; the summary says which scene was used.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use mcplan_scene::Scene;
+use mcplan_sim::{EngineKind, SimulationSettings, plot_svg, simulate};
+use mcplan_trajectory::Motion;
+
+/// The scene used when neither the plan folder nor `--scene` gives one.
+pub const DEFAULT_SCENE: &str = "thesis_simulation";
+
+/// What `mcplan simulate` was asked.
+pub struct Options<'a> {
+    /// The plan folder (holds `motion.json`).
+    pub plan: &'a Path,
+    /// Engine name.
+    pub engine: &'a str,
+    /// `--scene`, if given.
+    pub scene: Option<&'a str>,
+    /// Where to write the results (default: the plan folder).
+    pub out: Option<&'a Path>,
+    /// A settings file (JSON), if given.
+    pub settings: Option<&'a Path>,
+}
+
+/// Runs the simulation and returns the summary to print.
+pub fn run(o: &Options) -> Result<String> {
+    let engine = match EngineKind::from_name(o.engine) {
+        Some(e) => e,
+        None if o.engine == "mujoco" => bail!("engine \"mujoco\" needs a build with the `mujoco` feature"),
+        None => bail!("unknown engine {:?} (available: rapier, mujoco)", o.engine),
+    };
+    if !o.plan.exists() {
+        bail!("plan folder {} does not exist", o.plan.display());
+    }
+    if !o.plan.is_dir() {
+        bail!("plan folder {} is not a directory", o.plan.display());
+    }
+    let motion_path = o.plan.join("motion.json");
+    if !motion_path.is_file() {
+        bail!("plan folder {} has no motion.json", o.plan.display());
+    }
+    let text = crate::io::read_text(&motion_path)?;
+    let motion =
+        Motion::from_json(&text).with_context(|| format!("{} is not a valid motion", motion_path.display()))?;
+    let robot = crate::io::load_robot(&motion.robot).with_context(|| format!("robot of {}", motion_path.display()))?;
+
+    let own_scene = o.plan.join("scene.toml");
+    let (scene, scene_source) = if own_scene.is_file() {
+        let text = crate::io::read_text(&own_scene)?;
+        let scene = Scene::from_toml(&text).with_context(|| format!("{}", own_scene.display()))?;
+        let note = if o.scene.is_some() {
+            " (--scene ignored: the plan folder has its own)"
+        } else {
+            ""
+        };
+        (scene, format!("{}{note}", own_scene.display()))
+    } else {
+        let spec = o.scene.unwrap_or(DEFAULT_SCENE);
+        (crate::io::load_scene(spec)?, spec.to_string())
+    };
+
+    let base: SimulationSettings = match o.settings {
+        Some(path) => crate::io::read_json(path, "settings")?,
+        None => SimulationSettings::default(),
+    };
+    let settings = SimulationSettings { engine, ..base };
+    settings.validate()?;
+    let report = simulate(&robot, &scene, &motion, &settings)?;
+    let svg = plot_svg(&report)?;
+
+    let out = o.out.unwrap_or(o.plan);
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let json_path = out.join("simulation.json");
+    let svg_path = out.join("simulation.svg");
+    std::fs::write(&json_path, report.to_json()).with_context(|| format!("cannot write {}", json_path.display()))?;
+    std::fs::write(&svg_path, svg).with_context(|| format!("cannot write {}", svg_path.display()))?;
+
+    let mut text = format!("scene: {scene_source}\n");
+    text += &report.summary();
+    text += &format!("wrote {} and {}\n", json_path.display(), svg_path.display());
+    Ok(text)
+}

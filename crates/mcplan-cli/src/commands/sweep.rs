@@ -1,0 +1,265 @@
+//! `mcplan sweep`: plan the climb at several obstacle heights and execute each plan under the
+//! perturbations a user meets — the box 1–3 cm higher or lower than planned (the thesis's real
+//! box varied by 1–3 cm), another friction, the robot started a few centimetres off — in
+//! parallel, with a progress bar; prints a success table and writes it as CSV.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use mcplan_plan::{ContactSequence, KeyFramePlanner, KeyFrameSettings, MotionPlanner, MotionSettings, retarget};
+use mcplan_scene::Scene;
+use mcplan_sim::{SimulationSettings, simulate};
+use rayon::prelude::*;
+
+/// What `mcplan sweep` was asked.
+pub struct Options<'a> {
+    /// Robot name or profile path.
+    pub robot: &'a str,
+    /// Scene name or path (the box is the first obstacle).
+    pub scene: &'a str,
+    /// Demonstration (contact sequence) path; default: the shipped one.
+    pub demo: Option<&'a Path>,
+    /// Planned box heights (m); empty: the scene's.
+    pub heights: &'a [f64],
+    /// Executed box height minus planned (m).
+    pub box_offsets: &'a [f64],
+    /// Executed friction coefficients (ground and box).
+    pub frictions: &'a [f64],
+    /// Executed start offsets along the approach (m): the robot this much nearer the box.
+    pub start_offsets: &'a [f64],
+    /// Worker threads (0: one per core).
+    pub jobs: usize,
+    /// CSV output path.
+    pub out: Option<&'a Path>,
+}
+
+/// One executed case.
+#[derive(Clone, Debug)]
+struct Case {
+    perturbation: String,
+    scene: Scene,
+}
+
+/// One row of the result.
+struct Row {
+    height: f64,
+    perturbation: String,
+    planned: bool,
+    success: bool,
+    fell: Option<f64>,
+    contact_losses: usize,
+    unplanned: usize,
+    real_time_factor: f64,
+    note: String,
+}
+
+/// Plans and simulates every case; fails only on bad input.
+pub fn run(o: &Options) -> Result<String> {
+    let robot = crate::io::load_robot(o.robot)?;
+    let base = crate::io::load_scene(o.scene)?;
+    let Some(obstacle) = base.obstacles.first() else {
+        bail!("scene {}: a sweep needs an obstacle to vary", o.scene);
+    };
+    let box_name = obstacle.name.clone();
+    for (flag, values) in [("--heights", o.heights), ("--box-offsets", o.box_offsets)] {
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            bail!("{flag}: {v} is not a number of metres");
+        }
+    }
+    if let Some(v) = o.frictions.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        bail!("--frictions: {v} is not a positive friction coefficient");
+    }
+    if let Some(v) = o.start_offsets.iter().find(|v| !v.is_finite()) {
+        bail!("--start-offsets: {v} is not a number of metres");
+    }
+    let sequence = match o.demo {
+        Some(path) => {
+            let text = crate::io::read_text(path)?;
+            if path.extension().is_some_and(|e| e == "json") {
+                ContactSequence::from_json(&text)
+            } else {
+                ContactSequence::from_toml(&text)
+            }
+            .with_context(|| format!("{}", path.display()))?
+        }
+        None => ContactSequence::from_toml(super::climb::DEFAULT_DEMO)?,
+    };
+    let heights: Vec<f64> = if o.heights.is_empty() {
+        vec![obstacle.top_height() - base.ground.height]
+    } else {
+        o.heights.to_vec()
+    };
+    // The planned scenes, and every executed case of each.
+    let mut planned = Vec::new();
+    for &h in &heights {
+        let scene = base
+            .with_obstacle_height(&box_name, h)
+            .with_context(|| format!("--heights {h}"))?;
+        let mut cases = vec![Case {
+            perturbation: "as planned".into(),
+            scene: scene.clone(),
+        }];
+        for &d in o.box_offsets {
+            let executed = scene
+                .with_obstacle_height(&box_name, h + d)
+                .with_context(|| format!("--box-offsets {d} at height {h}"))?;
+            cases.push(Case {
+                perturbation: format!("box {:+.0} mm", d * 1e3),
+                scene: executed,
+            });
+        }
+        for &mu in o.frictions {
+            let mut executed = scene.clone();
+            executed.ground.friction = mu;
+            executed.obstacles.iter_mut().for_each(|b| b.friction = mu);
+            cases.push(Case {
+                perturbation: format!("friction {mu:.2}"),
+                scene: executed,
+            });
+        }
+        for &dx in o.start_offsets {
+            // The robot `dx` nearer the box is the box `dx` nearer the robot.
+            let mut executed = scene.clone();
+            executed.obstacles.iter_mut().for_each(|b| b.center[0] -= dx);
+            executed
+                .validate()
+                .with_context(|| format!("--start-offsets {dx} at height {h}"))?;
+            cases.push(Case {
+                perturbation: format!("start {:+.0} mm", dx * 1e3),
+                scene: executed,
+            });
+        }
+        planned.push((h, scene, cases));
+    }
+    let total: usize = planned.iter().map(|(_, _, c)| c.len()).sum();
+    let bar = ProgressBar::new(total as u64);
+    if let Ok(style) = ProgressStyle::with_template("{bar:30} {pos}/{len} cases {msg} ({elapsed})") {
+        bar.set_style(style);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.jobs)
+        .build()
+        .context("cannot start the worker threads")?;
+    let rows: Vec<Row> = pool.install(|| {
+        planned
+            .par_iter()
+            .flat_map(|(h, scene, cases)| {
+                // One plan per height, executed under each perturbation.
+                let plan = plan(&robot, scene, &sequence);
+                cases
+                    .par_iter()
+                    .map(|case| {
+                        let row = execute(&robot, *h, case, plan.as_ref());
+                        bar.inc(1);
+                        row
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let csv = to_csv(&rows);
+    if let Some(path) = o.out {
+        std::fs::write(path, &csv).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(table(&rows))
+}
+
+fn plan(
+    robot: &mcplan_robot::Robot,
+    scene: &Scene,
+    sequence: &ContactSequence,
+) -> Result<mcplan_plan::MotionPlan, String> {
+    let seq = retarget(sequence, robot, scene).map_err(|e| e.to_string())?;
+    let keyframes = KeyFramePlanner::new(robot, scene, KeyFrameSettings::default())
+        .and_then(|mut p| p.plan(&seq))
+        .map_err(|e| e.to_string())?;
+    MotionPlanner::new(robot, scene, MotionSettings::default())
+        .and_then(|mut p| p.plan(&keyframes))
+        .map_err(|e| e.to_string())
+}
+
+fn execute(
+    robot: &mcplan_robot::Robot,
+    height: f64,
+    case: &Case,
+    plan: Result<&mcplan_plan::MotionPlan, &String>,
+) -> Row {
+    let mut row = Row {
+        height,
+        perturbation: case.perturbation.clone(),
+        planned: plan.is_ok(),
+        success: false,
+        fell: None,
+        contact_losses: 0,
+        unplanned: 0,
+        real_time_factor: 0.0,
+        note: String::new(),
+    };
+    match plan {
+        Err(reason) => row.note = format!("not planned: {reason}"),
+        Ok(plan) => match simulate(robot, &case.scene, &plan.motion, &SimulationSettings::default()) {
+            Ok(r) => {
+                row.success = r.success;
+                row.fell = r.fell.as_ref().map(|f| f.time);
+                row.contact_losses = r.contact_losses.len();
+                row.unplanned = r.unplanned_contacts.len();
+                row.real_time_factor = r.real_time_factor;
+                row.note = r.outcome;
+            }
+            Err(e) => row.note = format!("simulation failed: {e}"),
+        },
+    }
+    row.note = row.note.replace(['\n', ','], " ");
+    row
+}
+
+fn to_csv(rows: &[Row]) -> String {
+    let mut t = String::from(
+        "height_m,perturbation,planned,success,fell_at_s,contact_losses,unplanned_contacts,real_time_factor,note\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            t,
+            "{},{},{},{},{},{},{},{:.2},{}",
+            r.height,
+            r.perturbation,
+            r.planned,
+            r.success,
+            r.fell.map(|t| format!("{t:.2}")).unwrap_or_default(),
+            r.contact_losses,
+            r.unplanned,
+            r.real_time_factor,
+            r.note
+        );
+    }
+    t
+}
+
+fn table(rows: &[Row]) -> String {
+    let ok = rows.iter().filter(|r| r.success).count();
+    let mut t = format!("{ok} of {} cases succeed\n", rows.len());
+    let _ = writeln!(
+        t,
+        "{:>7}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>10} {:>6}  outcome",
+        "height", "executed", "planned", "success", "fell (s)", "losses", "unplanned", "RTF"
+    );
+    for r in rows {
+        let _ = writeln!(
+            t,
+            "{:>7.3}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>10} {:>6.1}  {}",
+            r.height,
+            r.perturbation,
+            r.planned,
+            r.success,
+            r.fell.map(|t| format!("{t:.1}")).unwrap_or_else(|| "-".into()),
+            r.contact_losses,
+            r.unplanned,
+            r.real_time_factor,
+            r.note
+        );
+    }
+    t
+}

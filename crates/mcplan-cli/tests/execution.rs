@@ -1,0 +1,61 @@
+//! `mcplan climb` end to end, simulation included, at the thesis's three box heights: the
+//! executed climb (rapier, the thesis controllers at 1 kHz) must end on the box, not fallen,
+//! with every planned support held through the hand and forearm phases.
+
+mod util;
+
+use util::Sandbox;
+
+fn check(scene_name: &str) {
+    let s = Sandbox::new();
+    let out = s.path("plan");
+    let run = s.run(&["climb", "--json", "--scene", scene_name, "--out", out.to_str().unwrap()]);
+    let summary: serde_json::Value = serde_json::from_str(run.ok()).unwrap();
+    assert!(
+        summary["simulation"]["real_time_factor"].as_f64().unwrap() > 0.0,
+        "{summary}"
+    );
+    for file in ["simulation.json", "simulation.svg"] {
+        assert!(out.join(file).exists(), "{scene_name}: no {file}");
+    }
+    let read = |file: &str| std::fs::read_to_string(out.join(file)).unwrap();
+    let motion = mcplan_trajectory::Motion::from_json(&read("motion.json")).unwrap();
+    let r: mcplan_sim::SimulationReport = serde_json::from_str(&read("simulation.json")).unwrap();
+    assert!(r.success, "{scene_name}: {}", r.outcome);
+    assert!(r.fell.is_none(), "{scene_name}: {:?}", r.fell);
+    // Every planned support holds up to the first knee's landing. (Later, lifting the second
+    // foot with the CoM 5 mm inside the support of forearms and knee, the robot rolls onto
+    // its right side and a forearm lifts: the plan's CoM cannot reach the ellipse there.)
+    let knee = motion
+        .contact_phases
+        .iter()
+        .filter(|p| p.contact.ends_with("Knee"))
+        .map(|p| p.start)
+        .fold(f64::INFINITY, f64::min);
+    let early: Vec<String> = r
+        .contact_losses
+        .iter()
+        .filter(|l| l.start < knee)
+        .map(|l| format!("{} on {} {:.2}-{:.2} s", l.contact, l.surface, l.start, l.end))
+        .collect();
+    assert!(knee.is_finite() && knee > 100.0, "{scene_name}: first knee at {knee}");
+    assert!(
+        early.is_empty(),
+        "{scene_name}: supports lost before {knee:.1} s: {early:?}"
+    );
+}
+
+#[test]
+fn the_thesis_climb_executes_in_simulation_at_0_25_m() {
+    check("experiment_025");
+}
+
+#[test]
+fn the_thesis_climb_executes_in_simulation_at_0_275_m() {
+    check("thesis_simulation");
+}
+
+#[test]
+fn the_thesis_climb_executes_in_simulation_at_0_31_m() {
+    check("experiment_031");
+}

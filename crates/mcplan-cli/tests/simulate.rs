@@ -1,0 +1,161 @@
+//! `mcplan simulate --plan DIR`: bad plan folders are one-line errors; a good one writes
+//! simulation.json and simulation.svg.
+
+mod util;
+
+use mcplan_trajectory::{
+    BasePlacement, Motion, NamedConfiguration, SupportInterval, Trajectory, TrajectorySettings, WaypointKind,
+    WaypointLabel,
+};
+use util::Sandbox;
+
+const FLAT: &str = "[ground]\nheight = 0.0\nfriction = 0.8\n[start]\nbase_xy = [0.0, 0.0]\nyaw = 0.0\n";
+
+/// COMAN's home posture held for `seconds`, both feet planned on the ground.
+fn hold_home(seconds: f64) -> Motion {
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let model = &robot.model;
+    let names: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
+    let q = &robot.home;
+    let joints: Vec<f64> = q.as_slice()[model.base_nq()..].to_vec();
+    let settings = TrajectorySettings {
+        max_velocity: 0.05,
+        min_segment_duration: seconds,
+    };
+    let trajectory = Trajectory::through(names.clone(), vec![joints.clone(), joints.clone()], &settings).unwrap();
+    let base = BasePlacement {
+        position: [q[0], q[1], q[2]],
+        quaternion_xyzw: [q[3], q[4], q[5], q[6]],
+    };
+    let duration = trajectory.duration();
+    Motion {
+        robot: "coman".into(),
+        duration,
+        initial_configuration: NamedConfiguration {
+            base,
+            joints: names.into_iter().zip(joints).collect(),
+        },
+        trajectory,
+        base: vec![base; 2],
+        labels: vec![
+            WaypointLabel {
+                kind: WaypointKind::KeyFrame,
+                state: 0
+            };
+            2
+        ],
+        contact_phases: ["LFoot", "RFoot"]
+            .iter()
+            .map(|c| SupportInterval {
+                contact: c.to_string(),
+                surface: "ground".into(),
+                start: 0.0,
+                end: duration,
+                position: [0.0; 3],
+            })
+            .collect(),
+    }
+}
+
+#[test]
+fn missing_or_malformed_plan_folders_are_one_line_errors() {
+    let s = Sandbox::new();
+    let line = s.run(&["simulate", "--plan", "nowhere"]).error_line().to_string();
+    assert!(line.starts_with("mcplan: plan folder nowhere does not exist"), "{line}");
+
+    let file = s.write("file.txt", "x");
+    let line = s
+        .run(&["simulate", "--plan", file.to_str().unwrap()])
+        .error_line()
+        .to_string();
+    assert!(line.contains("is not a directory"), "{line}");
+
+    std::fs::create_dir_all(s.path("empty")).unwrap();
+    let line = s.run(&["simulate", "--plan", "empty"]).error_line().to_string();
+    assert!(line.contains("has no motion.json"), "{line}");
+
+    s.write("bad/motion.json", "{\"robot\": \"coman\", \"duration\": ");
+    let line = s.run(&["simulate", "--plan", "bad"]).error_line().to_string();
+    assert!(line.contains("is not a valid motion"), "{line}");
+
+    let mut wrong = hold_home(0.2);
+    wrong.robot = "asimo".into();
+    s.write("wrong_robot/motion.json", &serde_json::to_string(&wrong).unwrap());
+    let line = s.run(&["simulate", "--plan", "wrong_robot"]).error_line().to_string();
+    assert!(line.contains("unknown robot \"asimo\""), "{line}");
+
+    let mut joint = hold_home(0.2);
+    joint.trajectory.joint_names[0] = "Tail".into();
+    s.write("wrong_joint/motion.json", &serde_json::to_string(&joint).unwrap());
+    let line = s.run(&["simulate", "--plan", "wrong_joint"]).error_line().to_string();
+    assert!(line.contains("unknown joint \"Tail\""), "{line}");
+
+    s.write("ok/motion.json", &serde_json::to_string(&hold_home(0.2)).unwrap());
+    let line = s
+        .run(&["simulate", "--plan", "ok", "--engine", "ode"])
+        .error_line()
+        .to_string();
+    assert!(line.contains("unknown engine \"ode\""), "{line}");
+    let line = s
+        .run(&["simulate", "--plan", "ok", "--scene", "moon"])
+        .error_line()
+        .to_string();
+    assert!(line.contains("unknown scene \"moon\""), "{line}");
+    s.write(
+        "bad_scene/motion.json",
+        &serde_json::to_string(&hold_home(0.2)).unwrap(),
+    );
+    s.write("bad_scene/scene.toml", &FLAT.replace("friction = 0.8", "friction = -1"));
+    let line = s.run(&["simulate", "--plan", "bad_scene"]).error_line().to_string();
+    assert!(line.contains("friction"), "{line}");
+
+    let bad = s.write("bad_settings.json", "{\"rate_hz\": -5}");
+    let line = s
+        .run(&["simulate", "--plan", "ok", "--settings", bad.to_str().unwrap()])
+        .error_line()
+        .to_string();
+    assert!(line.contains("rate_hz"), "{line}");
+    let typo = s.write("typo_settings.json", "{\"gravity\": \"off\"}");
+    let line = s
+        .run(&["simulate", "--plan", "ok", "--settings", typo.to_str().unwrap()])
+        .error_line()
+        .to_string();
+    assert!(line.contains("settings") && line.contains("gravity"), "{line}");
+}
+
+#[test]
+fn a_plan_folder_is_simulated_and_its_results_written() {
+    let s = Sandbox::new();
+    s.write("plan/motion.json", &serde_json::to_string(&hold_home(0.5)).unwrap());
+    s.write("plan/scene.toml", FLAT);
+    let out = s
+        .run(&["simulate", "--plan", "plan", "--out", "results"])
+        .ok()
+        .to_string();
+    assert!(out.contains("stood to the end"), "{out}");
+    assert!(out.contains("scene: plan/scene.toml"), "{out}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(s.path("results/simulation.json")).unwrap()).unwrap();
+    assert!(json["fell"].is_null(), "{}", json["fell"]);
+    assert_eq!(json["success"], false);
+    assert_eq!(json["contact_losses"].as_array().unwrap().len(), 0);
+    let svg = std::fs::read_to_string(s.path("results/simulation.svg")).unwrap();
+    assert!(svg.contains("<svg"));
+}
+
+#[test]
+fn settings_switch_off_gravity_compensation_and_the_thesis_gains_alone_fall() {
+    let s = Sandbox::new();
+    s.write("plan/motion.json", &serde_json::to_string(&hold_home(2.5)).unwrap());
+    s.write("plan/scene.toml", FLAT);
+    let off = s.write("off.json", "{\"gravity_compensation\": \"off\", \"settle_time\": 0.0}");
+    let out = s
+        .run(&["simulate", "--plan", "plan", "--settings", off.to_str().unwrap()])
+        .ok()
+        .to_string();
+    assert!(out.contains("fell at"), "{out}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(s.path("plan/simulation.json")).unwrap()).unwrap();
+    assert_eq!(json["settings"]["gravity_compensation"], "off");
+    assert!(json["fell"]["time"].as_f64().unwrap() < 2.5);
+}

@@ -1,0 +1,1234 @@
+//! Transitions and collision-free motion between stable key-frames (thesis §4.3.3–4.4), and
+//! the velocity-limited trajectory through the result (§4.5).
+//!
+//! Between consecutive stable key-frames the contacts that change are grouped by kinematic
+//! chain (a forearm lands elbow and hand together; a leg lifts the foot as the knee lands)
+//! and moved one chain at a time, in the order whose remaining support Csup holds the CoM
+//! best. Each move is:
+//!
+//! 1. a **transition posture**: every current contact held, the pelvis moved (soft task,
+//!    eq. 4.28) until the CoM lies in the ellipse fitted to Csup's support polygon;
+//! 2. an **arc** (eq. 4.29) for each contact the chain makes (or, for a chain that only breaks
+//!    contact, for the contact it lifts), sampled at ≥ 5 control points and solved by IK with
+//!    Csup held, the CoM kept in Csup's polygon and the pelvis target kept; where the moving
+//!    chain comes closer to an obstacle than `p_safe`, the control point is pushed along the
+//!    surface normal (eq. 4.30) and solved again;
+//! 3. the last control point puts the new contacts on their surface.
+//!
+//! Segments in which a joint would move more than `max_joint_step` are split, the inserted
+//! postures projected by IK onto the contacts both ends hold, so that the joint-space
+//! interpolation of the trajectory keeps the contacts in place. The trajectory is then the
+//! rest-to-rest cubic through every posture at ≤ `v_max` (mcplan-trajectory).
+
+use mcplan_geometry::{CollisionModel, ObstacleId, ShapeRef, proximity};
+use mcplan_ik::{Axes, ComPolygon, IkConstraints, IkProblem, IkSolver, Task, TaskKind};
+use mcplan_model::configuration::{base_pose, set_base_pose};
+use mcplan_model::math::Vec3;
+use mcplan_model::{BodyId, Data, JointId, Model, forward_kinematics};
+use mcplan_robot::Robot;
+use mcplan_scene::Scene;
+use mcplan_stability::{PhaseLimits, SupportEllipse, contact_stability};
+use mcplan_trajectory::{
+    BasePlacement, Motion, NamedConfiguration, SupportInterval, Trajectory, TrajectorySettings, WaypointKind,
+    WaypointLabel,
+};
+use nalgebra::{DVector, UnitQuaternion, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::PlanError;
+use crate::arc::{Arc, ArcSettings, offset_point};
+use crate::hold::{
+    HeldContact, SELF_CLEARANCE, clearance_rows, com_constraint, contact_bodies, self_clearance_rows,
+    self_collision_pairs, support_polygon, touch_point,
+};
+use crate::keyframe::{KeyFrame, KeyFrames, supported_mass};
+
+/// Parameters of the transition, motion and trajectory stages (defaults: the thesis's where
+/// it gives them).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MotionSettings {
+    /// Contact angle φ of a contact being made or broken (deg, eq. 4.27): a made contact
+    /// touches down in reach-to-support mode, θ ≤ φ.
+    pub reach_angle_deg: f64,
+    /// The arc primitive.
+    pub arc: ArcSettings,
+    /// The CoM is kept this far inside the support polygon of the held contacts (m).
+    pub com_margin: f64,
+    /// Along a move's arc the CoM keeps the margin it reached at the transition posture, up
+    /// to this (m): the moving limb's weight would otherwise drag it to `com_margin` from
+    /// the edge, where a simulated robot tips at the first tracking error.
+    pub arc_com_margin: f64,
+    /// Weight of the soft pelvis task (eq. 4.28).
+    pub pelvis_weight: f64,
+    /// Weight of the soft posture task (towards the next key-frame along a move).
+    pub posture_weight: f64,
+    /// Weight of the soft task putting the moving link on its arc.
+    pub path_weight: f64,
+    /// Distance the IK keeps links not in contact from the obstacles and the ground (m): the
+    /// joint-space interpolation between postures cuts corners by a few millimetres.
+    pub free_clearance: f64,
+    /// Largest joint move (rad) between consecutive postures of the trajectory.
+    pub max_joint_step: f64,
+    /// Pelvis updates of eq. (4.28) per transition posture.
+    pub pelvis_iterations: usize,
+    /// Hard-task tolerance of the IK (m, rad).
+    pub ik_tolerance: f64,
+    /// A posture holds its contacts when every contact task is within this (m, rad); the
+    /// validation allows 5 mm of slip.
+    pub hold_tolerance: f64,
+    /// Iteration limit of each IK solve: a control point that needs more is split in two
+    /// (shorter steps converge in fewer).
+    pub ik_max_iterations: usize,
+    /// Timing of the trajectory (v_max = 0.05 rad/s).
+    pub trajectory: TrajectorySettings,
+}
+
+impl Default for MotionSettings {
+    fn default() -> Self {
+        Self {
+            reach_angle_deg: 25.0,
+            arc: ArcSettings::default(),
+            com_margin: 0.005,
+            arc_com_margin: 0.03,
+            pelvis_weight: 1.0,
+            posture_weight: 0.05,
+            path_weight: 10.0,
+            free_clearance: 0.005,
+            max_joint_step: 0.05,
+            pelvis_iterations: 12,
+            ik_tolerance: 1e-5,
+            hold_tolerance: 1e-3,
+            ik_max_iterations: 200,
+            trajectory: TrajectorySettings::default(),
+        }
+    }
+}
+
+/// The ellipse fitted to a support polygon, as written to `transitions.json`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EllipseRecord {
+    /// Centre (world x, y).
+    pub center: [f64; 2],
+    /// Semi-axes (m), major first.
+    pub semi_axes: [f64; 2],
+    /// Angle of the major axis from world x (rad).
+    pub angle: f64,
+    /// String length `s` (sum of the focal distances of any point on it, eq. 4.28).
+    pub string_length: f64,
+}
+
+/// One chain's contact change (a step of a transition).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContactMove {
+    /// The kinematic chain that moves (or the contact, for contacts on no chain).
+    pub chain: String,
+    /// Contacts broken.
+    pub breaks: Vec<String>,
+    /// Contacts made.
+    pub makes: Vec<String>,
+    /// The contacts made were out of reach at their targets and landed as near as the
+    /// supports allow; a later move of the chain slides them to the targets.
+    pub relocated: bool,
+    /// Csup: the contacts holding the robot during the move.
+    pub supports: Vec<String>,
+    /// The ellipse fitted to Csup's support polygon (`None` if degenerate).
+    pub ellipse: Option<EllipseRecord>,
+    /// CoM's focal distance sum `d_CoM` at the transition posture (eq. 4.28; ≤ `s` inside).
+    pub com_focal_sum: Option<f64>,
+    /// CoM margin in Csup's support polygon at the transition posture (m).
+    pub com_margin: f64,
+    /// Pelvis x, y chosen by eq. (4.28).
+    pub pelvis_target: [f64; 2],
+    /// Arc control points solved.
+    pub control_points: usize,
+    /// Control points pushed off the obstacle by eq. (4.30).
+    pub offsets: usize,
+    /// Closest approach of the moving chain to an obstacle over the intermediate control
+    /// points (m; infinite if none is near).
+    pub min_clearance: f64,
+    /// Contact angle θ (deg) of each made contact at touchdown (reach-to-support: ≤ φ).
+    pub touchdown_angle_deg: Vec<f64>,
+    /// The CoM reached the ellipse at the transition posture (`d_CoM ≤ s`); when not, the
+    /// pelvis task stopped at the polygon's margin.
+    pub com_in_ellipse: bool,
+    /// Start and end (world, m) of each arc, for the contacts made (or lifted).
+    pub paths: Vec<[[f64; 3]; 2]>,
+    /// Apex height of each arc (m, eq. 4.29).
+    pub apex: Vec<f64>,
+    /// Range of motion waypoints of this move (first, last).
+    pub waypoints: [usize; 2],
+    /// IK solves and wall time (ms) of this move, failed attempts of other orders included.
+    pub ik_solves: usize,
+    /// Wall time (ms).
+    pub time_ms: f64,
+}
+
+/// The transition between two consecutive stable key-frames.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Transition {
+    /// Index of the state it leaves.
+    pub from: usize,
+    /// Index of the state it reaches.
+    pub to: usize,
+    /// Its moves, in order.
+    pub moves: Vec<ContactMove>,
+}
+
+/// The motion stage's output: the transitions (`transitions.json`) and the motion
+/// (`motion.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MotionPlan {
+    /// Settings used.
+    pub settings: MotionSettings,
+    /// One per pair of consecutive stable key-frames.
+    pub transitions: Vec<Transition>,
+    /// The motion through every posture.
+    pub motion: Motion,
+    /// IK solves spent.
+    pub ik_solves: usize,
+    /// IK iterations spent (over all solves).
+    pub ik_iterations: usize,
+}
+
+/// A posture of the plan with what holds the robot there.
+#[derive(Clone, Debug)]
+struct Posture {
+    q: DVector<f64>,
+    label: WaypointLabel,
+    supports: Vec<HeldContact>,
+}
+
+/// The reusable machinery of the motion stage.
+pub struct MotionPlanner<'a> {
+    robot: &'a Robot,
+    scene: &'a Scene,
+    settings: MotionSettings,
+    collisions: CollisionModel,
+    solver: IkSolver,
+    data: Data,
+    ik_solves: usize,
+    ik_iterations: usize,
+    /// Shape pairs of mirror chains kept apart (knees when kneeling).
+    self_pairs: Vec<(mcplan_geometry::RobotShapeId, mcplan_geometry::RobotShapeId)>,
+}
+
+/// Why a move could not be made.
+type MoveError = String;
+
+impl<'a> MotionPlanner<'a> {
+    /// A planner for `robot` in `scene`.
+    pub fn new(robot: &'a Robot, scene: &'a Scene, settings: MotionSettings) -> Result<Self, PlanError> {
+        settings
+            .trajectory
+            .validate()
+            .map_err(|e| PlanError::Invalid(e.to_string()))?;
+        let mut collisions = CollisionModel::from_model(&robot.model).map_err(|e| PlanError::Invalid(e.to_string()))?;
+        for o in &scene.obstacles {
+            collisions
+                .add_obstacle(&o.name, o.world_from_box(), &o.geometry())
+                .map_err(|e| PlanError::Invalid(format!("obstacle {:?}: {e}", o.name)))?;
+        }
+        // The ground as an obstacle too: a heel lifting about the toe must not dig in.
+        collisions
+            .add_obstacle(
+                "ground",
+                mcplan_model::math::Iso3::translation(0.0, 0.0, scene.ground.height - 0.5),
+                &mcplan_model::shape::Geometry::Box {
+                    half_extents: Vec3::new(50.0, 50.0, 0.5),
+                },
+            )
+            .map_err(|e| PlanError::Invalid(format!("ground: {e}")))?;
+        let mut solver = IkSolver::new(&robot.model);
+        // Supports that cannot be held reject the posture (and split the control point), so
+        // the IK need not re-solve with them demoted.
+        solver.settings.demote_unmet_hard = false;
+        let mut data = Data::new(&robot.model);
+        let self_pairs = self_collision_pairs(robot, &collisions, &mut data, true, false)?;
+        Ok(Self {
+            robot,
+            scene,
+            settings,
+            self_pairs,
+            collisions,
+            solver,
+            data,
+            ik_solves: 0,
+            ik_iterations: 0,
+        })
+    }
+
+    /// Transitions, motion and trajectory through the stable key-frames of `keyframes`.
+    pub fn plan(&mut self, keyframes: &KeyFrames) -> Result<MotionPlan, PlanError> {
+        let model = &self.robot.model;
+        let stable: Vec<&KeyFrame> = keyframes.stable().collect();
+        let Some(first) = stable.first() else {
+            return Err(PlanError::Unstable("no stable key-frame to start from".into()));
+        };
+        let held = |k: &KeyFrame| -> Result<Vec<HeldContact>, PlanError> {
+            k.contacts
+                .iter()
+                .map(|c| HeldContact::from_keyframe(self.robot, self.scene, c))
+                .collect()
+        };
+        let config = |k: &KeyFrame| {
+            k.configuration
+                .to_q(model)
+                .map_err(|e| PlanError::Invalid(format!("key-frame {}: {e}", k.index)))
+        };
+        let mut postures = vec![Posture {
+            q: config(first)?,
+            label: WaypointLabel {
+                kind: WaypointKind::KeyFrame,
+                state: first.index,
+            },
+            supports: held(first)?,
+        }];
+        let mut transitions = Vec::new();
+        for pair in stable.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            let (target, q_b) = (held(b)?, config(b)?);
+            let moves = self
+                .transition(&mut postures, b.index, &target, &q_b)
+                .map_err(|reason| {
+                    PlanError::Unstable(format!("transition from state {} to {}: {reason}", a.index, b.index))
+                })?;
+            postures.push(Posture {
+                q: q_b,
+                label: WaypointLabel {
+                    kind: WaypointKind::KeyFrame,
+                    state: b.index,
+                },
+                supports: target,
+            });
+            transitions.push(Transition {
+                from: a.index,
+                to: b.index,
+                moves,
+            });
+        }
+        let (postures, map) = self.densify(postures)?;
+        for m in transitions.iter_mut().flat_map(|t| t.moves.iter_mut()) {
+            m.waypoints = [map[m.waypoints[0]], map[m.waypoints[1]]];
+        }
+        let motion = self.motion(&postures)?;
+        Ok(MotionPlan {
+            settings: self.settings,
+            transitions,
+            motion,
+            ik_solves: self.ik_solves,
+            ik_iterations: self.ik_iterations,
+        })
+    }
+
+    /// Moves from the last posture's contacts to `target`, one chain at a time.
+    fn transition(
+        &mut self,
+        postures: &mut Vec<Posture>,
+        state: usize,
+        target: &[HeldContact],
+        q_target: &DVector<f64>,
+    ) -> Result<Vec<ContactMove>, MoveError> {
+        let tol = 5e-3;
+        let mut moves: Vec<ContactMove> = Vec::new();
+        let mut budget = 0;
+        loop {
+            let current = postures.last().map(|p| p.supports.clone()).unwrap_or_default();
+            let groups = self.changes(&current, target, tol);
+            if groups.is_empty() {
+                return Ok(moves);
+            }
+            // Relocated contacts add moves; a transition that keeps relocating makes no progress.
+            budget += 1;
+            if budget > 2 * groups.len() + 4 {
+                return Err(
+                    "the contact changes do not converge (contacts keep landing short of their targets)".into(),
+                );
+            }
+            // Try the chains in the order whose Csup holds the current CoM best.
+            let q = postures.last().map(|p| p.q.clone()).unwrap_or_default();
+            let com = self.com(&q)?;
+            let mut scored: Vec<(f64, Group)> = groups
+                .into_iter()
+                .map(|g| {
+                    let csup: Vec<HeldContact> = current
+                        .iter()
+                        .filter(|c| !g.breaks.iter().any(|b| b.same_as(c, tol)))
+                        .cloned()
+                        .collect();
+                    let polygon = support_polygon(self.robot, &csup);
+                    let score = if polygon.is_degenerate() {
+                        f64::NEG_INFINITY
+                    } else {
+                        polygon.signed_margin(&com)
+                    };
+                    // A chain that just landed short waits for the others.
+                    let just_moved = moves.last().is_some_and(|m| m.chain == g.chain);
+                    (if just_moved { score - 1e3 } else { score }, g)
+                })
+                .collect();
+            scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let mut reasons = Vec::new();
+            let mut done = None;
+            let (started, solves_before) = (std::time::Instant::now(), self.ik_solves);
+            for (_, group) in &scored {
+                match self.plan_move(&q, &current, group, state, q_target) {
+                    Ok(result) => {
+                        done = Some(result);
+                        break;
+                    }
+                    Err(reason) => reasons.push(format!("{}: {reason}", group.chain)),
+                }
+            }
+            let Some((new_postures, mut record, pivots)) = done else {
+                return Err(reasons.join("; "));
+            };
+            // A pivoting toe supports from the posture the move starts at.
+            if let Some(last) = postures.last_mut() {
+                last.supports.extend(pivots);
+            }
+            let first = postures.len();
+            postures.extend(new_postures);
+            record.waypoints = [first, postures.len() - 1];
+            record.ik_solves = self.ik_solves - solves_before;
+            record.time_ms = started.elapsed().as_secs_f64() * 1e3;
+            moves.push(record);
+        }
+    }
+
+    /// The contact changes from `current` to `target`, grouped by chain.
+    fn changes(&self, current: &[HeldContact], target: &[HeldContact], tol: f64) -> Vec<Group> {
+        let robot = self.robot;
+        let chain_name = |c: &HeldContact| {
+            robot
+                .chain_of(c.contact)
+                .map(|ch| ch.name.clone())
+                .unwrap_or_else(|| robot.contact(c.contact).name.clone())
+        };
+        let mut groups: Vec<Group> = Vec::new();
+        let mut entry = |name: String| -> usize {
+            if let Some(i) = groups.iter().position(|g| g.chain == name) {
+                i
+            } else {
+                groups.push(Group {
+                    chain: name,
+                    breaks: Vec::new(),
+                    makes: Vec::new(),
+                });
+                groups.len() - 1
+            }
+        };
+        let mut breaks = Vec::new();
+        for c in current.iter().filter(|c| !target.iter().any(|t| t.same_as(c, tol))) {
+            breaks.push((entry(chain_name(c)), c.clone()));
+        }
+        let mut makes = Vec::new();
+        for t in target.iter().filter(|t| !current.iter().any(|c| c.same_as(t, tol))) {
+            makes.push((entry(chain_name(t)), t.clone()));
+        }
+        for (i, c) in breaks {
+            groups[i].breaks.push(c);
+        }
+        for (i, c) in makes {
+            groups[i].makes.push(c);
+        }
+        groups
+    }
+
+    /// One chain's move: transition posture, then the arc to the new contacts.
+    fn plan_move(
+        &mut self,
+        q_start: &DVector<f64>,
+        current: &[HeldContact],
+        group: &Group,
+        state: usize,
+        q_target: &DVector<f64>,
+    ) -> Result<(Vec<Posture>, ContactMove, Vec<HeldContact>), MoveError> {
+        let robot = self.robot;
+        let model = &robot.model;
+        let s = self.settings;
+        let csup: Vec<HeldContact> = current
+            .iter()
+            .filter(|c| !group.breaks.iter().any(|b| b.same_as(c, 5e-3)))
+            .cloned()
+            .collect();
+        let polygon = support_polygon(robot, &csup);
+        if polygon.is_degenerate() {
+            return Err("the remaining contacts have no support area".into());
+        }
+        let com_polygon =
+            com_constraint(&polygon, s.com_margin).ok_or("the remaining support is narrower than the CoM margin")?;
+        let ellipse = SupportEllipse::fit(&polygon);
+        let mut postures = Vec::new();
+        let name = |c: &HeldContact| robot.contact(c.contact).name.clone();
+
+        // 1. Transition posture (eq. 4.28): pelvis x, y moved until the CoM is in the ellipse.
+        // A foot about to break contact pivots on its toe (reach-to-support when breaking,
+        // §4.3.3): held there, its heel free to lift while the weight moves off it.
+        let kin = forward_kinematics(model, &mut self.data, q_start).map_err(|e| e.to_string())?;
+        let mut pivots = Vec::new();
+        let shift_holds: Vec<HeldContact> = current
+            .iter()
+            .map(|c| {
+                let breaking = group.breaks.iter().any(|b| b.same_as(c, 5e-3));
+                match toe_of(robot, c.contact) {
+                    Some(toe) if breaking => {
+                        let p = kin.world_from_frame(robot.contact(toe).frame).translation.vector;
+                        let pivot = HeldContact {
+                            contact: toe,
+                            point: Vec3::new(p.x, p.y, c.surface.height),
+                            ..c.clone()
+                        };
+                        pivots.push(pivot.clone());
+                        pivot
+                    }
+                    _ => c.clone(),
+                }
+            })
+            .collect();
+        let current = &shift_holds[..];
+        let mut q = q_start.clone();
+        let mut pelvis = base_xy(model, &q);
+        let touching_all = contact_bodies(model, robot, current);
+        let mut com = self.com(&q)?;
+        for _ in 0..s.pelvis_iterations.max(1) {
+            let mut tasks: Vec<Task> = current.iter().map(|c| c.task(robot)).collect();
+            tasks.push(pelvis_task(pelvis, s.pelvis_weight));
+            tasks.push(posture_task(model, q_start, s.posture_weight));
+            let problem = self.problem(tasks, Some(com_polygon.clone()), &touching_all, s.free_clearance, &q);
+            let result = self.solve(&problem, &q)?;
+            if !held(&result.residuals[..current.len()], s.hold_tolerance) {
+                let c = self.com(&result.q)?;
+                return Err(format!(
+                    "the contacts cannot be held while shifting the weight (CoM {:.3}, {:.3}, margin {:.3}, residual {:.1e})",
+                    c.x,
+                    c.y,
+                    polygon.signed_margin(&c),
+                    result.residuals[..current.len()]
+                        .iter()
+                        .map(|r| r.max())
+                        .fold(0.0, f64::max)
+                ));
+            }
+            q = result.q;
+            com = self.com(&q)?;
+            let Some(e) = &ellipse else { break };
+            if e.contains(&com, 0.0) {
+                break;
+            }
+            // Move the pelvis by half the CoM's offset from the ellipse's centre.
+            pelvis += 0.5 * (e.center - com);
+        }
+        let com_margin = polygon.signed_margin(&com);
+        // The IK meets the CoM row to its constraint tolerance (1e-4 m).
+        if com_margin < s.com_margin - 1e-4 {
+            return Err(format!(
+                "the CoM stays {:.3} m from the remaining support's edge",
+                com_margin
+            ));
+        }
+        let q_transition = q.clone();
+        let com_at_transition = com;
+        let arc_margin = (com_margin - 1e-3).clamp(s.com_margin, s.arc_com_margin.max(s.com_margin));
+        let com_polygon = com_constraint(&polygon, arc_margin).unwrap_or(com_polygon);
+        postures.push(Posture {
+            q: q.clone(),
+            label: WaypointLabel {
+                kind: WaypointKind::Transition,
+                state,
+            },
+            supports: current.to_vec(),
+        });
+
+        // 2. Arcs: for the contacts made, or for those broken when the chain makes none.
+        let kin = forward_kinematics(model, &mut self.data, &q).map_err(|e| e.to_string())?;
+        let leading: Vec<(HeldContact, Vec3, Vec3)> = if group.makes.is_empty() {
+            let starts: Vec<Vec3> = group
+                .breaks
+                .iter()
+                .map(|b| kin.world_from_frame(robot.contact(b.contact).frame).translation.vector)
+                .collect();
+            let kin_b = forward_kinematics(model, &mut self.data, q_target).map_err(|e| e.to_string())?;
+            group
+                .breaks
+                .iter()
+                .zip(starts)
+                .map(|(b, p1)| {
+                    let p2 = kin_b
+                        .world_from_frame(robot.contact(b.contact).frame)
+                        .translation
+                        .vector;
+                    (b.clone(), p1, p2)
+                })
+                .collect()
+        } else {
+            group
+                .makes
+                .iter()
+                .map(|m| {
+                    let p1 = kin.world_from_frame(robot.contact(m.contact).frame).translation.vector;
+                    (m.clone(), p1, m.frame_target(robot))
+                })
+                .collect()
+        };
+        let arcs: Vec<Arc> = leading
+            .iter()
+            .map(|(_, p1, p2)| Arc::new(*p1, *p2, self.obstacle_height_near(p1, p2), &s.arc))
+            .collect();
+        let phases = arcs
+            .iter()
+            .map(|a| a.control_phases(&s.arc))
+            .max_by_key(|p| p.len())
+            .unwrap_or_default();
+        // The moving chain: bodies from the first leading contact's body outwards.
+        let moving = self.moving_bodies(&leading.iter().map(|l| l.0.clone()).collect::<Vec<_>>());
+        let touching_sup = contact_bodies(model, robot, &csup);
+        let mut offsets = 0;
+        let mut min_clearance = f64::INFINITY;
+        let mut makes = group.makes.clone();
+        let mut final_supports: Vec<HeldContact> = csup.iter().chain(&makes).cloned().collect();
+        let mut relocations = 0;
+        // Control points to solve; one the IK cannot reach from the last is split in two.
+        let mut queue: std::collections::VecDeque<f64> = phases.iter().copied().collect();
+        let mut previous_phase = 0.0;
+        let mut solved = 0;
+        // The path's offset (eq. 4.30) carries on to the next control points.
+        let mut shift = Vec3::zeros();
+        while let Some(phase) = queue.pop_front() {
+            let last = phase >= 1.0;
+            let mut last_offset = Vec3::zeros();
+            let mut rounds = 0;
+            let mut failure = None;
+            loop {
+                let mut tasks: Vec<Task> = csup.iter().map(|c| c.task(robot)).collect();
+                let mut checked = csup.len();
+                if last && !makes.is_empty() {
+                    tasks.extend(makes.iter().map(|m| m.task(robot)));
+                    checked += makes.len();
+                } else {
+                    for ((c, _, _), arc) in leading.iter().zip(&arcs) {
+                        // Soft: the supports come first; the link follows the arc as
+                        // closely as they allow.
+                        tasks.push(Task::soft(
+                            TaskKind::FramePosition {
+                                frame: robot.contact(c.contact).frame,
+                                target: arc.point(phase) + shift,
+                                axes: Axes::XYZ,
+                            },
+                            s.path_weight,
+                        ));
+                    }
+                }
+                tasks.push(pelvis_task(pelvis, s.pelvis_weight));
+                tasks.push(posture_task(
+                    model,
+                    &blend(model, &q_transition, q_target, phase),
+                    s.posture_weight,
+                ));
+                let touching: Vec<BodyId> = if last {
+                    contact_bodies(model, robot, &final_supports)
+                } else {
+                    touching_sup.clone()
+                };
+                let mut problem = self.problem(tasks, Some(com_polygon.clone()), &touching, s.free_clearance, &q);
+                let mut result = self.solve(&problem, &q)?;
+                if last && !makes.is_empty() && held(&result.residuals[..checked], s.hold_tolerance) {
+                    // Reach-to-support: re-aimed from each result, as the other tasks pull the
+                    // supported mass back.
+                    let fixed = problem.tasks.len();
+                    for _ in 0..REACH_ROUNDS {
+                        let reach = self.reach_to_support(&makes, &result.q);
+                        if reach.is_empty() {
+                            break;
+                        }
+                        problem.tasks.truncate(fixed);
+                        problem.tasks.extend(reach);
+                        let r = self.solve(&problem, &result.q)?;
+                        if !held(&r.residuals[..checked], s.hold_tolerance) {
+                            break;
+                        }
+                        result = r;
+                    }
+                }
+                if last && !makes.is_empty() && !held(&result.residuals[..checked], s.hold_tolerance) {
+                    // The target is out of reach with Csup held: land on the same surface as
+                    // close to it as the supports allow (a later move of this chain slides it
+                    // to the target once the other chains have moved).
+                    if let Some((relocated, r)) =
+                        self.relocate(&csup, &makes, &pelvis, &com_polygon, &final_supports, &q)?
+                        && !relocated
+                            .iter()
+                            .any(|m| group.breaks.iter().any(|b| b.same_as(m, 5e-3)))
+                    {
+                        makes = relocated;
+                        final_supports = csup.iter().chain(&makes).cloned().collect();
+                        relocations += 1;
+                        result = r;
+                    }
+                }
+                if !last && rounds > 0 && !held(&result.residuals[..checked], s.hold_tolerance) {
+                    // The offset path asks too much of the supports: back to the last one held.
+                    shift -= last_offset;
+                    rounds = s.arc.max_offset_rounds;
+                    continue;
+                }
+                if !held(&result.residuals[..checked], s.hold_tolerance) {
+                    failure = Some(if last {
+                        "the new contacts cannot be reached with the others held".to_string()
+                    } else {
+                        format!(
+                            "the supports cannot be held along the arc (phase {phase:.2}, residual {:.1e})",
+                            result.residuals[..checked].iter().map(|r| r.max()).fold(0.0, f64::max),
+                        )
+                    });
+                    break;
+                }
+                q = result.q;
+                if last {
+                    break;
+                }
+                // Eq. (4.30): push the path off the obstacle where the moving chain is close.
+                let closest = self.closest_obstacle(&q, &moving)?;
+                match closest {
+                    Some((d, n)) if d < s.arc.safety_distance && rounds < s.arc.max_offset_rounds => {
+                        let here = arcs[0].point(phase) + shift;
+                        last_offset = offset_point(here, d, n, s.arc.safety_distance) - here;
+                        shift += last_offset;
+                        offsets += 1;
+                        rounds += 1;
+                    }
+                    Some((d, _)) => {
+                        min_clearance = min_clearance.min(d);
+                        break;
+                    }
+                    None => break,
+                }
+            }
+            if let Some(reason) = failure {
+                if phase - previous_phase > MIN_PHASE_STEP {
+                    queue.push_front(phase);
+                    queue.push_front(0.5 * (previous_phase + phase));
+                    continue;
+                }
+                return Err(reason);
+            }
+            previous_phase = phase;
+            solved += 1;
+            postures.push(Posture {
+                q: q.clone(),
+                label: WaypointLabel {
+                    kind: WaypointKind::Arc,
+                    state,
+                },
+                supports: if last { final_supports.clone() } else { csup.clone() },
+            });
+        }
+        // Touchdown in reach-to-support mode (θ ≤ φ; thesis §4.2.3, eq. 4.27).
+        let kin = forward_kinematics(model, &mut self.data, &q).map_err(|e| e.to_string())?;
+        let touchdown_angle_deg = makes
+            .iter()
+            .map(|m| {
+                let point = touch_point(robot, &kin, m.contact, &m.surface);
+                let mass = supported_mass(robot, &kin, m.contact);
+                let limits = PhaseLimits::from_friction(m.surface.friction);
+                contact_stability(&point, &mass, &m.surface.normal(), &limits)
+                    .angle_rad
+                    .to_degrees()
+            })
+            .collect();
+        let record = ContactMove {
+            chain: group.chain.clone(),
+            breaks: group.breaks.iter().map(name).collect(),
+            makes: makes.iter().map(name).collect(),
+            relocated: relocations > 0,
+            supports: csup.iter().map(name).collect(),
+            ellipse: ellipse.as_ref().map(|e| EllipseRecord {
+                center: [e.center.x, e.center.y],
+                semi_axes: e.semi_axes,
+                angle: e.angle,
+                string_length: e.string_length(),
+            }),
+            com_focal_sum: ellipse
+                .as_ref()
+                .map(|e| e.focal_distance_sum(&self.com(&q_transition).unwrap_or(com))),
+            com_margin,
+            pelvis_target: [pelvis.x, pelvis.y],
+            control_points: solved,
+            offsets,
+            min_clearance,
+            touchdown_angle_deg,
+            com_in_ellipse: ellipse.as_ref().is_none_or(|e| e.contains(&com_at_transition, 1e-9)),
+            paths: arcs.iter().map(|a| [a.start.into(), a.end.into()]).collect(),
+            apex: arcs.iter().map(|a| a.apex).collect(),
+            waypoints: [0, 0],
+            ik_solves: 0,
+            time_ms: 0.0,
+        };
+        Ok((postures, record, pivots))
+    }
+
+    /// Places `makes` on their surfaces as close to their targets as Csup allows: their
+    /// heights hard, their x, y soft; then the reached places (kept inside the surface) as
+    /// hard targets. `None` when even that fails.
+    #[allow(clippy::too_many_arguments)]
+    fn relocate(
+        &mut self,
+        csup: &[HeldContact],
+        makes: &[HeldContact],
+        pelvis: &Vector2<f64>,
+        com_polygon: &ComPolygon,
+        final_supports: &[HeldContact],
+        seed: &DVector<f64>,
+    ) -> Result<Option<(Vec<HeldContact>, mcplan_ik::IkResult)>, MoveError> {
+        let robot = self.robot;
+        let model = &robot.model;
+        let s = self.settings;
+        let touching = contact_bodies(model, robot, final_supports);
+        let mut tasks: Vec<Task> = csup.iter().map(|c| c.task(robot)).collect();
+        // Aim under the chain's supported mass: the most stable place (thesis §4.2.3, eq. 4.25)
+        // and the one that leaves the most room for the moves still to come.
+        let kin = forward_kinematics(model, &mut self.data, seed).map_err(|e| e.to_string())?;
+        let masses: Vec<Vec3> = makes.iter().map(|m| supported_mass(robot, &kin, m.contact)).collect();
+        for (m, mass) in makes.iter().zip(masses) {
+            let frame = robot.contact(m.contact).frame;
+            let height = m.frame_target(robot).z;
+            let xy = m.surface.clamp_xy(
+                [mass.x, mass.y],
+                crate::retarget::EDGE_MARGIN + robot.contact(m.contact).radius,
+            );
+            let target = Vec3::new(xy[0], xy[1], height);
+            tasks.push(Task::hard(TaskKind::FramePosition {
+                frame,
+                target,
+                axes: Axes([false, false, true]),
+            }));
+            tasks.push(Task::soft(
+                TaskKind::FramePosition {
+                    frame,
+                    target,
+                    axes: Axes::XY,
+                },
+                s.path_weight,
+            ));
+        }
+        tasks.push(pelvis_task(*pelvis, s.pelvis_weight));
+        let problem = self.problem(tasks, Some(com_polygon.clone()), &touching, s.free_clearance, seed);
+        let result = self.solve(&problem, seed)?;
+        let kin = forward_kinematics(model, &mut self.data, &result.q).map_err(|e| e.to_string())?;
+        let reached: Vec<Vec3> = makes
+            .iter()
+            .map(|m| touch_point(robot, &kin, m.contact, &m.surface))
+            .collect();
+        let margin = crate::retarget::EDGE_MARGIN;
+        let relocated: Vec<HeldContact> = makes
+            .iter()
+            .zip(&reached)
+            .map(|(m, p)| {
+                // The touch point inside the edge margin; a sphere may overhang the edge.
+                let xy = m.surface.clamp_xy([p.x, p.y], margin);
+                HeldContact {
+                    point: Vec3::new(xy[0], xy[1], m.surface.height),
+                    ..m.clone()
+                }
+            })
+            .collect();
+        // Where they landed, with the supports and heights held, is the answer when it is on
+        // the surface; otherwise clamp onto it and solve again.
+        let on_surface = relocated.iter().zip(&reached).all(|(r, p)| (p - r.point).norm() < 1e-4);
+        let heights = result.residuals[csup.len()..]
+            .iter()
+            .step_by(2)
+            .all(|r| r.max() <= s.hold_tolerance);
+        if on_surface && heights && held(&result.residuals[..csup.len()], s.hold_tolerance) {
+            return Ok(Some((relocated, result)));
+        }
+        let mut tasks: Vec<Task> = csup.iter().chain(&relocated).map(|c| c.task(robot)).collect();
+        let checked = tasks.len();
+        tasks.push(pelvis_task(*pelvis, s.pelvis_weight));
+        let problem = self.problem(tasks, Some(com_polygon.clone()), &touching, s.free_clearance, &result.q);
+        let result2 = self.solve(&problem, &result.q)?;
+        Ok(held(&result2.residuals[..checked], s.hold_tolerance).then_some((relocated, result2)))
+    }
+
+    /// Splits segments with large joint moves, projecting the inserted postures onto the
+    /// contacts both ends hold.
+    fn densify(&mut self, postures: Vec<Posture>) -> Result<(Vec<Posture>, Vec<usize>), PlanError> {
+        let model = &self.robot.model;
+        let mut out: Vec<Posture> = Vec::with_capacity(postures.len() * 2);
+        // Where each given posture lands in the output.
+        let mut map = Vec::with_capacity(postures.len());
+        let mut iter = postures.into_iter();
+        let Some(first) = iter.next() else {
+            return Ok((out, map));
+        };
+        map.push(0);
+        out.push(first);
+        for next in iter {
+            let prev = out
+                .last()
+                .cloned()
+                .ok_or_else(|| PlanError::Invalid("empty plan".into()))?;
+            let step = (model.base_nq()..model.nq())
+                .map(|i| (next.q[i] - prev.q[i]).abs())
+                .fold(0.0, f64::max);
+            let pieces = (step / self.settings.max_joint_step).ceil() as usize;
+            if pieces > 1 {
+                let shared: Vec<HeldContact> = prev
+                    .supports
+                    .iter()
+                    .filter(|c| next.supports.iter().any(|n| n.same_as(c, 5e-3)))
+                    .cloned()
+                    .collect();
+                let touching = contact_bodies(model, self.robot, &shared);
+                let polygon = support_polygon(self.robot, &shared);
+                let com_polygon = com_constraint(&polygon, 0.5 * self.settings.com_margin);
+                let mut q = prev.q.clone();
+                for k in 1..pieces {
+                    let reference = blend(model, &prev.q, &next.q, k as f64 / pieces as f64);
+                    let mut tasks: Vec<Task> = shared.iter().map(|c| c.task(self.robot)).collect();
+                    tasks.push(posture_task(model, &reference, 1.0));
+                    tasks.push(Task::soft(
+                        TaskKind::BasePosition {
+                            target: base_pose(model, &reference).translation.vector,
+                            axes: Axes::XYZ,
+                        },
+                        1.0,
+                    ));
+                    let problem = self.problem(
+                        tasks,
+                        com_polygon.clone(),
+                        &touching,
+                        self.settings.free_clearance,
+                        &reference,
+                    );
+                    let result = self.solve(&problem, &reference).map_err(PlanError::Unstable)?;
+                    q = if held(&result.residuals[..shared.len()], self.settings.hold_tolerance) {
+                        result.q
+                    } else {
+                        // Keep the interpolated posture; validation reports any slip.
+                        reference
+                    };
+                    out.push(Posture {
+                        q: q.clone(),
+                        label: WaypointLabel {
+                            kind: WaypointKind::Interpolated,
+                            state: next.label.state,
+                        },
+                        supports: shared.clone(),
+                    });
+                }
+                let _ = q;
+            }
+            map.push(out.len());
+            out.push(next);
+        }
+        Ok((out, map))
+    }
+
+    /// The motion artifact from the postures.
+    fn motion(&self, postures: &[Posture]) -> Result<Motion, PlanError> {
+        let robot = self.robot;
+        let model = &robot.model;
+        let names: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
+        let waypoints: Vec<Vec<f64>> = postures
+            .iter()
+            .map(|p| p.q.as_slice()[model.base_nq()..].to_vec())
+            .collect();
+        let trajectory = Trajectory::through(names.clone(), waypoints, &self.settings.trajectory)
+            .map_err(|e| PlanError::Invalid(e.to_string()))?;
+        let base: Vec<BasePlacement> = postures.iter().map(|p| base_placement(model, &p.q)).collect();
+        // Support intervals: maximal runs of postures holding the same contact.
+        let mut phases: Vec<SupportInterval> = Vec::new();
+        let mut open: Vec<(HeldContact, usize)> = Vec::new();
+        for (i, p) in postures.iter().enumerate() {
+            let mut still = Vec::new();
+            for (c, start) in open.drain(..) {
+                if p.supports.iter().any(|s| s.same_as(&c, 5e-3)) {
+                    still.push((c, start));
+                } else {
+                    phases.push(interval(robot, &c, trajectory.knots[start], trajectory.knots[i - 1]));
+                }
+            }
+            for s in &p.supports {
+                if !still.iter().any(|(c, _)| c.same_as(s, 5e-3)) {
+                    still.push((s.clone(), i));
+                }
+            }
+            open = still;
+        }
+        let end = trajectory.duration();
+        for (c, start) in open {
+            phases.push(interval(robot, &c, trajectory.knots[start], end));
+        }
+        phases.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.contact.cmp(&b.contact)));
+        let first = &postures[0].q;
+        Ok(Motion {
+            robot: robot.profile.name.clone(),
+            duration: end,
+            initial_configuration: NamedConfiguration {
+                base: base_placement(model, first),
+                joints: names
+                    .iter()
+                    .enumerate()
+                    .map(|(k, n)| (n.clone(), first[model.base_nq() + k]))
+                    .collect(),
+            },
+            labels: postures.iter().map(|p| p.label).collect(),
+            base,
+            trajectory,
+            contact_phases: phases,
+        })
+    }
+
+    /// Reach-to-support mode at touchdown (thesis §4.2.3, eqs. 4.26-4.27): the chain's
+    /// supported mass (shoulder or hip) is pulled, softly, to within the contact angle φ of
+    /// the vertical above the contact it lands on, so the new contact can take the load
+    /// without sliding. Of a chain landing two contacts at once (a flat forearm) the one
+    /// nearer the supported mass decides: the link up to it is the one that carries it.
+    fn reach_to_support(&mut self, makes: &[HeldContact], q: &DVector<f64>) -> Vec<Task> {
+        let robot = self.robot;
+        let Ok(kin) = forward_kinematics(&robot.model, &mut self.data, q) else {
+            return Vec::new();
+        };
+        let tan_phi = self.settings.reach_angle_deg.to_radians().tan();
+        let mut tasks = Vec::new();
+        for chain in &robot.chains {
+            let mass = kin.world_from_frame(chain.supported_mass_frame).translation.vector;
+            let Some(m) = makes
+                .iter()
+                .filter(|m| chain.contacts.contains(&m.contact))
+                .min_by(|a, b| (a.point - mass).norm().total_cmp(&(b.point - mass).norm()))
+            else {
+                continue;
+            };
+            let n = m.surface.normal();
+            let r = mass - m.point;
+            let height = r.dot(&n);
+            let lateral = r - n * height;
+            let allowed = height.max(0.0) * tan_phi;
+            if lateral.norm() <= allowed {
+                continue;
+            }
+            let target = m.point + n * height + lateral * (allowed / lateral.norm());
+            tasks.push(Task::soft(
+                TaskKind::FramePosition {
+                    frame: chain.supported_mass_frame,
+                    target,
+                    axes: Axes::XY,
+                },
+                self.settings.path_weight,
+            ));
+        }
+        tasks
+    }
+
+    fn problem(
+        &mut self,
+        tasks: Vec<Task>,
+        com_polygon: Option<ComPolygon>,
+        touching: &[BodyId],
+        margin: f64,
+        seed: &DVector<f64>,
+    ) -> IkProblem {
+        // Self pairs that are apart at the seed and near enough to meet in one solve: the IK
+        // keeps them apart (pairs the key-frames already overlap would make it infeasible).
+        let mut self_rows = Vec::new();
+        if let Ok(kin) = forward_kinematics(&self.robot.model, &mut self.data, seed) {
+            for &(a, b) in &self.self_pairs {
+                let (sa, sb) = (ShapeRef::Robot(a), ShapeRef::Robot(b));
+                if let Ok(Some(p)) = proximity(&self.collisions, &kin, sa, sb, 0.1)
+                    && p.distance > SELF_CLEARANCE
+                {
+                    self_rows.extend(self_clearance_rows(&[(a, b)], SELF_CLEARANCE));
+                }
+            }
+        }
+        // Obstacle rows of shapes near an obstacle at the seed: one solve moves a link a few
+        // centimetres, so the others cannot reach it, and measuring them at every iteration
+        // (against the ground slab no bounding sphere rejects) is most of the cost.
+        let mut rows = clearance_rows(&self.collisions, touching, margin, -0.5e-3);
+        if let Ok(kin) = forward_kinematics(&self.robot.model, &mut self.data, seed) {
+            rows.retain(|r| !matches!(proximity(&self.collisions, &kin, r.a, r.b, NEAR_OBSTACLE), Ok(None)));
+        }
+        IkProblem {
+            tasks,
+            constraints: IkConstraints {
+                com_polygon,
+                // Links next to a contact may touch, to less than validation tolerates elsewhere.
+                clearance: rows.into_iter().chain(self_rows).collect(),
+                clearance_activation: 0.05,
+                ..IkConstraints::default()
+            },
+            tolerance: self.settings.ik_tolerance,
+            max_iterations: self.settings.ik_max_iterations,
+        }
+    }
+
+    fn solve(&mut self, problem: &IkProblem, seed: &DVector<f64>) -> Result<mcplan_ik::IkResult, MoveError> {
+        self.ik_solves += 1;
+        let result = self
+            .solver
+            .solve(&self.robot.model, Some(&self.collisions), problem, seed)
+            .map_err(|e| format!("IK: {e}"))?;
+        self.ik_iterations += result.iterations;
+        Ok(result)
+    }
+
+    fn com(&mut self, q: &DVector<f64>) -> Result<Vector2<f64>, MoveError> {
+        let kin = forward_kinematics(&self.robot.model, &mut self.data, q).map_err(|e| e.to_string())?;
+        let c = kin.com();
+        Ok(Vector2::new(c.x, c.y))
+    }
+
+    /// Top height of the highest obstacle near the path (0 when none is).
+    fn obstacle_height_near(&self, a: &Vec3, b: &Vec3) -> f64 {
+        let reach = 0.5 * (b - a).norm() + 0.1;
+        self.scene
+            .obstacles
+            .iter()
+            .filter(|o| o.footprint_contains_xy([a.x, a.y], reach) || o.footprint_contains_xy([b.x, b.y], reach))
+            .map(|o| o.top_height() - self.scene.ground.height)
+            .fold(0.0, f64::max)
+    }
+
+    /// The bodies of the moving chain: those carrying the leading contacts and every body
+    /// below them in the tree (thesis §4.4: the knee and the foot below it).
+    fn moving_bodies(&self, leading: &[HeldContact]) -> Vec<BodyId> {
+        let model = &self.robot.model;
+        let roots: Vec<BodyId> = leading
+            .iter()
+            .map(|c| model.frame(self.robot.contact(c.contact).frame).body)
+            .collect();
+        (0..model.bodies.len())
+            .map(BodyId)
+            .filter(|&b| {
+                let mut cur = Some(b);
+                while let Some(c) = cur {
+                    if roots.contains(&c) {
+                        return true;
+                    }
+                    cur = model.bodies[c.0].parent;
+                }
+                false
+            })
+            .collect()
+    }
+
+    /// Distance and normal (from the obstacle towards the robot) of the moving chain's
+    /// closest approach to an obstacle, within 0.1 m.
+    fn closest_obstacle(&mut self, q: &DVector<f64>, moving: &[BodyId]) -> Result<Option<(f64, Vec3)>, MoveError> {
+        let kin = forward_kinematics(&self.robot.model, &mut self.data, q).map_err(|e| e.to_string())?;
+        let mut best: Option<(f64, Vec3)> = None;
+        for (k, shape) in self.collisions.robot_shapes().iter().enumerate() {
+            if !moving.contains(&shape.body) {
+                continue;
+            }
+            for o in 0..self.collisions.obstacles().len() {
+                let a = ShapeRef::Robot(mcplan_geometry::RobotShapeId(k));
+                let b = ShapeRef::Obstacle(ObstacleId(o));
+                if let Some(p) = proximity(&self.collisions, &kin, a, b, 0.1).map_err(|e| e.to_string())?
+                    && best.is_none_or(|(d, _)| p.distance < d)
+                {
+                    best = Some((p.distance, -p.normal));
+                }
+            }
+        }
+        Ok(best)
+    }
+}
+
+/// Obstacle rows of an IK problem are kept for shapes this close to an obstacle at the seed (m).
+const NEAR_OBSTACLE: f64 = 0.15;
+
+/// Smallest phase step of an arc after splitting control points the IK cannot reach.
+const MIN_PHASE_STEP: f64 = 1.0 / 64.0;
+
+/// Solves re-aiming the reach-to-support task at a touchdown.
+const REACH_ROUNDS: usize = 3;
+
+/// A chain's contact changes.
+#[derive(Clone, Debug)]
+struct Group {
+    chain: String,
+    breaks: Vec<HeldContact>,
+    makes: Vec<HeldContact>,
+}
+
+/// The toe of a surface contact: a radius-0 point contact on the same frame.
+fn toe_of(robot: &Robot, contact: mcplan_robot::ContactId) -> Option<mcplan_robot::ContactId> {
+    let cp = robot.contact(contact);
+    if cp.kind == mcplan_robot::ContactKind::Point {
+        return None;
+    }
+    let body = robot.model.frame(cp.frame).body;
+    robot.profile.contacts.iter().find_map(|spec| {
+        let id = robot.contact_id(&spec.name)?;
+        let other = robot.contact(id);
+        (id != contact
+            && other.kind == mcplan_robot::ContactKind::Point
+            && other.radius == 0.0
+            && robot.model.frame(other.frame).body == body)
+            .then_some(id)
+    })
+}
+
+/// Every contact task within `tolerance` (m, rad).
+fn held(residuals: &[mcplan_ik::TaskResidual], tolerance: f64) -> bool {
+    residuals.iter().all(|r| r.max() <= tolerance)
+}
+
+fn pelvis_task(xy: Vector2<f64>, weight: f64) -> Task {
+    Task::soft(
+        TaskKind::BasePosition {
+            target: Vec3::new(xy.x, xy.y, 0.0),
+            axes: Axes::XY,
+        },
+        weight,
+    )
+}
+
+fn posture_task(model: &Model, reference: &DVector<f64>, weight: f64) -> Task {
+    let target = (0..model.joints.len())
+        .map(|k| (JointId(k), reference[model.base_nq() + k]))
+        .collect();
+    Task::soft(TaskKind::Posture { target }, weight)
+}
+
+fn base_xy(model: &Model, q: &DVector<f64>) -> Vector2<f64> {
+    let t = base_pose(model, q).translation.vector;
+    Vector2::new(t.x, t.y)
+}
+
+fn base_placement(model: &Model, q: &DVector<f64>) -> BasePlacement {
+    let pose = base_pose(model, q);
+    let uq = UnitQuaternion::from_rotation_matrix(&pose.rotation);
+    let t = pose.translation.vector;
+    BasePlacement {
+        position: [t.x, t.y, t.z],
+        quaternion_xyzw: mcplan_model::math::quat_to_xyzw(&uq),
+    }
+}
+
+/// `(1 − h)·a + h·b` for joints and base position, slerp for the base orientation.
+fn blend(model: &Model, a: &DVector<f64>, b: &DVector<f64>, h: f64) -> DVector<f64> {
+    let mut q = a + (b - a) * h;
+    if model.is_floating() {
+        let (pa, pb) = (base_pose(model, a), base_pose(model, b));
+        let ra = UnitQuaternion::from_rotation_matrix(&pa.rotation);
+        let rb = UnitQuaternion::from_rotation_matrix(&pb.rotation);
+        let r = ra.try_slerp(&rb, h, 1e-9).unwrap_or(ra);
+        let t = pa.translation.vector + (pb.translation.vector - pa.translation.vector) * h;
+        set_base_pose(model, &mut q, &mcplan_model::math::iso_from_quat(t, &r));
+    }
+    q
+}
+
+fn interval(robot: &Robot, c: &HeldContact, start: f64, end: f64) -> SupportInterval {
+    SupportInterval {
+        contact: robot.contact(c.contact).name.clone(),
+        surface: c.surface.name.clone(),
+        start,
+        end,
+        position: [c.point.x, c.point.y, c.point.z],
+    }
+}

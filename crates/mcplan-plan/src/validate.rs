@@ -1,0 +1,496 @@
+//! Validation of a motion, sampled at a fixed rate (100 Hz by default): joint limits, the
+//! velocity limit, the CoM inside the support polygon of the contacts held at that moment,
+//! every supporting contact held in place, no penetration of the obstacles or the ground
+//! other than at contact points, no self-penetration, and the clearance of the free links.
+
+use mcplan_geometry::{CollisionModel, ObstacleId, RobotShapeId, ShapeRef, proximity};
+use mcplan_model::configuration::set_base_pose;
+use mcplan_model::math::{Iso3, Vec3, iso_from_quat, quat_from_xyzw};
+use mcplan_model::shape::Geometry;
+use mcplan_model::{BodyId, Data, forward_kinematics};
+use mcplan_robot::{ContactId, Robot};
+use mcplan_scene::{Scene, Surface};
+use mcplan_stability::SupportPolygon;
+use mcplan_trajectory::Motion;
+use nalgebra::{DVector, Translation3, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::PlanError;
+use crate::hold::touch_point;
+use crate::keyframe::{PENETRATION_TOLERANCE, touch_points};
+
+/// Links farther than this from an obstacle are not measured (m); closer ones give the
+/// clearance.
+const CHECKED_DISTANCE: f64 = 0.2;
+
+/// Depth recorded for a penetration the distance query cannot measure (m).
+const UNMEASURED_DEPTH: f64 = 0.05;
+
+/// Thresholds of the validation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ValidationSettings {
+    /// Sampling rate (Hz).
+    pub rate_hz: f64,
+    /// Velocity limit checked (rad/s).
+    pub max_velocity: f64,
+    /// Largest slip of a supporting contact from where its phase holds it (m).
+    pub max_contact_slip: f64,
+    /// Penetration tolerated at contact points and links next to them (m).
+    pub contact_penetration: f64,
+    /// Penetration tolerated anywhere else, and between the robot's own links (m).
+    pub penetration: f64,
+}
+
+impl Default for ValidationSettings {
+    fn default() -> Self {
+        Self {
+            rate_hz: 100.0,
+            max_velocity: 0.05,
+            max_contact_slip: 5e-3,
+            contact_penetration: PENETRATION_TOLERANCE,
+            penetration: 1e-3,
+        }
+    }
+}
+
+/// A worst case and when it happens.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Extreme {
+    /// The value (units of the check).
+    pub value: f64,
+    /// Time of the sample (s).
+    pub time: f64,
+    /// What (a joint, a contact, a pair of links).
+    pub what: String,
+}
+
+impl Extreme {
+    fn new(value: f64) -> Self {
+        Self {
+            value,
+            time: 0.0,
+            what: String::new(),
+        }
+    }
+
+    fn max(&mut self, value: f64, time: f64, what: impl FnOnce() -> String) {
+        if value > self.value {
+            *self = Self {
+                value,
+                time,
+                what: what(),
+            };
+        }
+    }
+
+    fn min(&mut self, value: f64, time: f64, what: impl FnOnce() -> String) {
+        if value < self.value {
+            *self = Self {
+                value,
+                time,
+                what: what(),
+            };
+        }
+    }
+}
+
+/// What the validation found (`summary.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ValidationReport {
+    /// Samples checked.
+    pub samples: usize,
+    /// At this rate (Hz).
+    pub rate_hz: f64,
+    /// Largest joint-limit violation (rad; 0 when within).
+    pub joint_limit_violation: Extreme,
+    /// Largest joint speed (rad/s).
+    pub max_velocity: Extreme,
+    /// Smallest CoM margin in the support polygon of the contacts held (m; > 0 inside).
+    pub min_com_margin: Extreme,
+    /// Largest distance of a supporting contact from where its phase holds it (m).
+    pub max_contact_slip: Extreme,
+    /// Deepest penetration of an obstacle or the ground by a link not in contact (m).
+    pub max_penetration: Extreme,
+    /// Deepest penetration at a contact point or a link next to it (m).
+    pub max_contact_penetration: Extreme,
+    /// Deepest penetration between two of the robot's own links (m): on the convex hulls of
+    /// their meshes when the robot has exact geometry, else on the collision model.
+    pub max_self_penetration: Extreme,
+    /// Deepest overlap of two links' collision capsules (m), whether or not the exact
+    /// geometry confirms it (the capsules over-approximate the links).
+    #[serde(default = "no_overlap")]
+    pub max_capsule_self_overlap: Extreme,
+    /// Closest approach of a link not in contact to an obstacle (m).
+    pub min_clearance: Extreme,
+    /// Every check passed.
+    pub passed: bool,
+    /// One line per failed check.
+    pub failures: Vec<String>,
+}
+
+/// Checks `motion` for `robot` in `scene` at `settings.rate_hz`.
+pub fn validate(
+    robot: &Robot,
+    scene: &Scene,
+    motion: &Motion,
+    settings: &ValidationSettings,
+) -> Result<ValidationReport, PlanError> {
+    let model = &robot.model;
+    let invalid = |e: String| PlanError::Invalid(format!("validation: {e}"));
+    motion.validate().map_err(|e| invalid(e.to_string()))?;
+    if !(settings.rate_hz.is_finite() && settings.rate_hz > 0.0) || motion.duration * settings.rate_hz > 1e8 {
+        return Err(invalid(format!("sampling rate {} Hz is not usable", settings.rate_hz)));
+    }
+    if motion.trajectory.joint_names.len() != model.joints.len() {
+        return Err(invalid(format!(
+            "the motion has {} joints, the robot {}",
+            motion.trajectory.joint_names.len(),
+            model.joints.len()
+        )));
+    }
+    let columns: Vec<usize> = motion
+        .trajectory
+        .joint_names
+        .iter()
+        .map(|n| {
+            model
+                .joint_id(n)
+                .map(|j| model.q_index(j))
+                .ok_or_else(|| invalid(format!("unknown joint {n:?}")))
+        })
+        .collect::<Result<_, _>>()?;
+    // Supports resolved once: contact id, surface.
+    let phases: Vec<(ContactId, Surface)> = motion
+        .contact_phases
+        .iter()
+        .map(|p| {
+            let c = robot
+                .contact_id(&p.contact)
+                .ok_or_else(|| invalid(format!("unknown contact point {:?}", p.contact)))?;
+            let s = scene
+                .surface(&p.surface)
+                .ok_or_else(|| invalid(format!("unknown surface {:?}", p.surface)))?;
+            Ok((c, s))
+        })
+        .collect::<Result<_, PlanError>>()?;
+    let mut cm = CollisionModel::from_model(model).map_err(|e| invalid(e.to_string()))?;
+    for o in &scene.obstacles {
+        cm.add_obstacle(&o.name, o.world_from_box(), &o.geometry())
+            .map_err(|e| invalid(e.to_string()))?;
+    }
+    // The ground as a slab under z = ground height.
+    let ground = Iso3::from_parts(
+        Translation3::new(0.0, 0.0, scene.ground.height - 0.5),
+        nalgebra::Rotation3::identity(),
+    );
+    cm.add_obstacle(
+        "ground",
+        ground,
+        &Geometry::Box {
+            half_extents: Vec3::new(50.0, 50.0, 0.5),
+        },
+    )
+    .map_err(|e| invalid(e.to_string()))?;
+    let ground_id = cm.obstacles().len() - 1;
+    // Each obstacle's placement and half extents, for rejecting far links cheaply.
+    let mut boxes: Vec<(Iso3, Vec3)> = scene
+        .obstacles
+        .iter()
+        .map(|o| (o.world_from_box(), o.half_extents()))
+        .collect();
+    boxes.push((ground, Vec3::new(50.0, 50.0, 0.5)));
+    let mut data = Data::new(model);
+    let self_pairs = self_collision_pairs(robot, &cm, &mut data)?;
+    // The exact collision model, built the first time two capsules overlap.
+    let mut exact: Option<Option<CollisionModel>> = None;
+
+    let times = sample_times(motion.duration, settings.rate_hz);
+    let n = motion.trajectory.joint_count();
+    let (mut joints, mut vel) = (vec![0.0; n], vec![0.0; n]);
+    let mut q = DVector::zeros(model.nq());
+    let mut report = ValidationReport {
+        samples: times.len(),
+        rate_hz: settings.rate_hz,
+        joint_limit_violation: Extreme::new(0.0),
+        max_velocity: Extreme::new(0.0),
+        min_com_margin: Extreme::new(f64::INFINITY),
+        max_contact_slip: Extreme::new(0.0),
+        max_penetration: Extreme::new(0.0),
+        max_contact_penetration: Extreme::new(0.0),
+        max_self_penetration: Extreme::new(0.0),
+        max_capsule_self_overlap: Extreme::new(0.0),
+        min_clearance: Extreme::new(f64::INFINITY),
+        passed: true,
+        failures: Vec::new(),
+    };
+    let shapes = cm.robot_shapes().len();
+    for &t in &times {
+        motion.trajectory.position_at(t, &mut joints);
+        motion.trajectory.velocity_at(t, &mut vel);
+        for (k, &i) in columns.iter().enumerate() {
+            q[i] = joints[k];
+        }
+        let base = motion.base_at(t);
+        let rotation = quat_from_xyzw(base.quaternion_xyzw, 1e-6).ok_or_else(|| invalid("base quaternion".into()))?;
+        set_base_pose(model, &mut q, &iso_from_quat(Vec3::from(base.position), &rotation));
+        for (k, &i) in columns.iter().enumerate() {
+            let j = &model.joints[i - model.base_nq()];
+            let over = (j.lower - q[i]).max(q[i] - j.upper).max(0.0);
+            report.joint_limit_violation.max(over, t, || j.name.clone());
+            report
+                .max_velocity
+                .max(vel[k].abs(), t, || motion.trajectory.joint_names[k].clone());
+        }
+        let kin = forward_kinematics(model, &mut data, &q).map_err(|e| invalid(e.to_string()))?;
+        // Supports held now, where they are, and the polygon they span.
+        let mut points = Vec::new();
+        let mut touching: Vec<BodyId> = Vec::new();
+        // Links may touch the obstacle where a contact is held during this segment (landing
+        // at its end or lifting at its start).
+        let knots = &motion.trajectory.knots;
+        let (seg_start, seg_end) = match motion.trajectory.blend_at(t) {
+            Some((k, _)) => (knots[k], knots[k + 1]),
+            None => (t, t),
+        };
+        for (p, (c, _)) in motion.contact_phases.iter().zip(&phases) {
+            if p.start <= seg_end && p.end >= seg_start {
+                let body = model.frame(robot.contact(*c).frame).body;
+                for (b, body_b) in model.bodies.iter().enumerate() {
+                    if BodyId(b) == body
+                        || body_b.parent == Some(body)
+                        || model.bodies[body.0].parent == Some(BodyId(b))
+                    {
+                        touching.push(BodyId(b));
+                    }
+                }
+            }
+        }
+        for (p, (c, surface)) in motion.contact_phases.iter().zip(&phases) {
+            if !(p.start <= t && t <= p.end) {
+                continue;
+            }
+            let at = touch_point(robot, &kin, *c, surface);
+            report
+                .max_contact_slip
+                .max((at - Vec3::from(p.position)).norm(), t, || p.contact.clone());
+            let cp = robot.contact(*c);
+            let placement = kin.world_from_frame(cp.frame);
+            points.extend(touch_points(cp, placement, at).map(|v| Vector2::new(v.x, v.y)));
+        }
+        let com = kin.com();
+        let margin = SupportPolygon::from_points(&points).signed_margin(&Vector2::new(com.x, com.y));
+        report.min_com_margin.min(margin, t, String::new);
+        for s in 0..shapes {
+            let shape = &cm.robot_shapes()[s];
+            let in_contact = touching.contains(&shape.body);
+            let center = cm
+                .world_from_shape(&kin, ShapeRef::Robot(RobotShapeId(s)))
+                .translation
+                .vector;
+            let reach = shape.bounding_radius() + CHECKED_DISTANCE;
+            for (o, (world_from_box, half)) in boxes.iter().enumerate() {
+                // Cheap rejection against the box itself (the query's own bounding spheres do
+                // not reject a link from a large box or the ground slab).
+                let local = world_from_box.inverse_transform_point(&nalgebra::Point3::from(center));
+                let outside = (0..3)
+                    .map(|i| (local[i].abs() - half[i]).max(0.0))
+                    .map(|d| d * d)
+                    .sum::<f64>();
+                if outside > reach * reach {
+                    continue;
+                }
+                let (a, b) = (ShapeRef::Robot(RobotShapeId(s)), ShapeRef::Obstacle(ObstacleId(o)));
+                let what = || format!("{} / {}", shape.link, cm.obstacles()[o].name);
+                // A penetration too deep for parry's EPA to measure counts as a deep one.
+                let p = match proximity(&cm, &kin, a, b, CHECKED_DISTANCE) {
+                    Ok(Some(p)) => p,
+                    Ok(None) => continue,
+                    Err(_) => mcplan_geometry::Proximity {
+                        distance: -UNMEASURED_DEPTH,
+                        point_a: Vec3::zeros(),
+                        point_b: Vec3::zeros(),
+                        normal: Vec3::z(),
+                    },
+                };
+                if in_contact {
+                    report.max_contact_penetration.max(-p.distance, t, what);
+                } else {
+                    report.max_penetration.max(-p.distance, t, what);
+                    if o != ground_id {
+                        report.min_clearance.min(p.distance, t, what);
+                    }
+                }
+            }
+        }
+        for &(a, b) in &self_pairs {
+            let (sa, sb) = (ShapeRef::Robot(a), ShapeRef::Robot(b));
+            let (wa, wb) = (cm.world_from_shape(&kin, sa), cm.world_from_shape(&kin, sb));
+            let (ra, rb) = (
+                cm.robot_shapes()[a.0].bounding_radius(),
+                cm.robot_shapes()[b.0].bounding_radius(),
+            );
+            if (wa.translation.vector - wb.translation.vector).norm() > ra + rb {
+                continue;
+            }
+            if let Some(p) = proximity(&cm, &kin, sa, sb, 0.0).map_err(|e| invalid(e.to_string()))? {
+                let (la, lb) = (&cm.robot_shapes()[a.0].link, &cm.robot_shapes()[b.0].link);
+                let what = || format!("{la} / {lb}");
+                report.max_capsule_self_overlap.max(-p.distance, t, what);
+                // Capsules are conservative: confirmed on the exact geometry when there is one.
+                let depth = match exact.get_or_insert_with(|| exact_collision_model(robot)) {
+                    Some(exact) => exact_link_penetration(exact, &kin, la, lb).map_err(invalid)?,
+                    None => -p.distance,
+                };
+                report.max_self_penetration.max(depth, t, what);
+            }
+        }
+    }
+    let mut failures = Vec::new();
+    let r = &report;
+    let check = |failures: &mut Vec<String>, ok: bool, line: String| {
+        if !ok {
+            failures.push(line);
+        }
+    };
+    check(
+        &mut failures,
+        r.joint_limit_violation.value <= 1e-6,
+        format!(
+            "joint {} beyond its limit by {:.2e} rad at {:.2} s",
+            r.joint_limit_violation.what, r.joint_limit_violation.value, r.joint_limit_violation.time
+        ),
+    );
+    check(
+        &mut failures,
+        r.max_velocity.value <= settings.max_velocity * (1.0 + 1e-9),
+        format!(
+            "joint {} at {:.4} rad/s at {:.2} s",
+            r.max_velocity.what, r.max_velocity.value, r.max_velocity.time
+        ),
+    );
+    check(
+        &mut failures,
+        r.min_com_margin.value > 0.0,
+        format!(
+            "CoM {:.3} m outside the support polygon at {:.2} s",
+            -r.min_com_margin.value, r.min_com_margin.time
+        ),
+    );
+    check(
+        &mut failures,
+        r.max_contact_slip.value <= settings.max_contact_slip,
+        format!(
+            "contact {} slips {:.1} mm at {:.2} s",
+            r.max_contact_slip.what,
+            r.max_contact_slip.value * 1e3,
+            r.max_contact_slip.time
+        ),
+    );
+    check(
+        &mut failures,
+        r.max_penetration.value <= settings.penetration,
+        format!(
+            "{} penetrate by {:.1} mm at {:.2} s",
+            r.max_penetration.what,
+            r.max_penetration.value * 1e3,
+            r.max_penetration.time
+        ),
+    );
+    check(
+        &mut failures,
+        r.max_contact_penetration.value <= settings.contact_penetration,
+        format!(
+            "contact {} penetrate by {:.1} mm at {:.2} s",
+            r.max_contact_penetration.what,
+            r.max_contact_penetration.value * 1e3,
+            r.max_contact_penetration.time
+        ),
+    );
+    check(
+        &mut failures,
+        r.max_self_penetration.value <= settings.penetration,
+        format!(
+            "links {} penetrate by {:.1} mm at {:.2} s",
+            r.max_self_penetration.what,
+            r.max_self_penetration.value * 1e3,
+            r.max_self_penetration.time
+        ),
+    );
+    report.passed = failures.is_empty();
+    report.failures = failures;
+    Ok(report)
+}
+
+fn no_overlap() -> Extreme {
+    Extreme::new(0.0)
+}
+
+/// The robot's exact collision model (mesh hulls), if it has exact geometry that builds.
+fn exact_collision_model(robot: &Robot) -> Option<CollisionModel> {
+    CollisionModel::from_model(&robot.exact_collision_model()?).ok()
+}
+
+/// Deepest penetration (m, 0 when apart) between the exact shapes of links `a` and `b`.
+fn exact_link_penetration(
+    exact: &CollisionModel,
+    kin: &mcplan_model::Kinematics,
+    a: &str,
+    b: &str,
+) -> Result<f64, String> {
+    let mut depth = 0.0f64;
+    for (sa, sb) in exact.link_pair_shapes(a, b).map_err(|e| e.to_string())? {
+        if let Some(p) = proximity(exact, kin, sa, sb, 0.0).map_err(|e| e.to_string())? {
+            depth = depth.max(-p.distance);
+        }
+    }
+    Ok(depth)
+}
+
+/// Pairs of robot shapes checked for self-penetration: on different bodies, not parent and
+/// child, and apart in the home posture (links the model draws overlapping, like a hip's
+/// small yaw and roll links, are excluded, as collision checkers do with a default matrix).
+fn self_collision_pairs(
+    robot: &Robot,
+    cm: &CollisionModel,
+    data: &mut Data,
+) -> Result<Vec<(RobotShapeId, RobotShapeId)>, PlanError> {
+    let model = &robot.model;
+    let kin = forward_kinematics(model, data, &robot.home).map_err(|e| PlanError::Invalid(e.to_string()))?;
+    let shapes = cm.robot_shapes();
+    let mut pairs = Vec::new();
+    for a in 0..shapes.len() {
+        for b in a + 1..shapes.len() {
+            let (ba, bb) = (shapes[a].body, shapes[b].body);
+            let adjacent = ba == bb || model.bodies[ba.0].parent == Some(bb) || model.bodies[bb.0].parent == Some(ba);
+            if adjacent {
+                continue;
+            }
+            let p = proximity(
+                cm,
+                &kin,
+                ShapeRef::Robot(RobotShapeId(a)),
+                ShapeRef::Robot(RobotShapeId(b)),
+                0.005,
+            )
+            .map_err(|e| PlanError::Invalid(e.to_string()))?;
+            if p.is_none() {
+                pairs.push((RobotShapeId(a), RobotShapeId(b)));
+            }
+        }
+    }
+    Ok(pairs)
+}
+
+/// `0, 1/rate, 2/rate, …` up to `duration`, and `duration` itself.
+fn sample_times(duration: f64, rate_hz: f64) -> Vec<f64> {
+    let steps = (duration * rate_hz).floor().max(0.0) as usize;
+    let mut times: Vec<f64> = (0..=steps)
+        .map(|i| i as f64 / rate_hz)
+        .filter(|&t| t <= duration)
+        .collect();
+    if times.last() != Some(&duration) {
+        times.push(duration);
+    }
+    times
+}

@@ -1,0 +1,233 @@
+//! The motion stage on the thesis climb: transitions, arcs, trajectory and validation.
+
+use mcplan_plan::{
+    ContactSequence, KeyFramePlanner, KeyFrameSettings, MotionPlan, MotionPlanner, MotionSettings, ValidationReport,
+    ValidationSettings, retarget, validate,
+};
+
+const DEMO: &str = include_str!("../../../demos/climb_box.toml");
+
+/// The thesis climb at 0.275 m, planned once for the tests that read it.
+fn thesis() -> &'static (MotionPlan, ValidationReport) {
+    static PLAN: std::sync::OnceLock<(MotionPlan, ValidationReport)> = std::sync::OnceLock::new();
+    PLAN.get_or_init(|| plan("thesis_simulation"))
+}
+
+fn plan(scene_name: &str) -> (MotionPlan, ValidationReport) {
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let scene = mcplan_scene::builtin(scene_name).unwrap();
+    let seq = retarget(&ContactSequence::from_toml(DEMO).unwrap(), &robot, &scene).unwrap();
+    let keyframes = KeyFramePlanner::new(&robot, &scene, KeyFrameSettings::default())
+        .unwrap()
+        .plan(&seq)
+        .unwrap();
+    let t = std::time::Instant::now();
+    let plan = MotionPlanner::new(&robot, &scene, MotionSettings::default())
+        .unwrap()
+        .plan(&keyframes)
+        .unwrap();
+    let planned = t.elapsed();
+    let report = validate(&robot, &scene, &plan.motion, &ValidationSettings::default()).unwrap();
+    eprintln!(
+        "{scene_name}: {} waypoints, {:.1} s, {} IK solves, motion {:.0} ms, validation {:.0} ms",
+        plan.motion.trajectory.waypoints.len(),
+        plan.motion.duration,
+        plan.ik_solves,
+        planned.as_secs_f64() * 1e3,
+        t.elapsed().as_secs_f64() * 1e3 - planned.as_secs_f64() * 1e3
+    );
+    for tr in &plan.transitions {
+        for m in &tr.moves {
+            eprintln!(
+                "  {}→{} {}: breaks {:?} makes {:?} cps {} offsets {} clearance {:.3} touchdown {:?} com margin {:.3}",
+                tr.from,
+                tr.to,
+                m.chain,
+                m.breaks,
+                m.makes,
+                m.control_points,
+                m.offsets,
+                m.min_clearance,
+                m.touchdown_angle_deg,
+                m.com_margin
+            );
+        }
+    }
+    eprintln!("{report:#?}");
+    (plan, report)
+}
+
+#[test]
+fn the_thesis_climb_validates_at_every_sample_at_three_heights() {
+    for name in ["experiment_025", "thesis_simulation", "experiment_031"] {
+        let owned;
+        let (plan, r) = if name == "thesis_simulation" {
+            let t = thesis();
+            (&t.0, &t.1)
+        } else {
+            owned = plan(name);
+            (&owned.0, &owned.1)
+        };
+        let s = ValidationSettings::default();
+        assert!(r.samples > 1000, "{name}: {} samples", r.samples);
+        assert!(
+            r.joint_limit_violation.value <= 1e-6,
+            "{name}: {:?}",
+            r.joint_limit_violation
+        );
+        assert!(
+            r.max_velocity.value <= s.max_velocity * (1.0 + 1e-9),
+            "{name}: {:?}",
+            r.max_velocity
+        );
+        assert!(r.min_com_margin.value > 0.0, "{name}: {:?}", r.min_com_margin);
+        assert!(
+            r.max_contact_slip.value <= s.max_contact_slip,
+            "{name}: {:?}",
+            r.max_contact_slip
+        );
+        assert!(
+            r.max_penetration.value <= s.penetration,
+            "{name}: {:?}",
+            r.max_penetration
+        );
+        assert!(
+            r.max_contact_penetration.value <= s.contact_penetration,
+            "{name}: {:?}",
+            r.max_contact_penetration
+        );
+        assert!(
+            r.max_self_penetration.value <= s.penetration,
+            "{name}: {:?}",
+            r.max_self_penetration
+        );
+        assert!(r.passed, "{name}: {:?}", r.failures);
+        // The spline passes through every posture, at rest, and respects v_max.
+        let traj = &plan.motion.trajectory;
+        let mut q = vec![0.0; traj.joint_count()];
+        let mut v = vec![0.0; traj.joint_count()];
+        for (t, w) in traj.knots.iter().zip(&traj.waypoints) {
+            traj.position_at(*t, &mut q);
+            traj.velocity_at(*t, &mut v);
+            assert!(q.iter().zip(w).all(|(a, b)| (a - b).abs() < 1e-12));
+            assert!(v.iter().all(|x| x.abs() < 1e-12));
+        }
+        assert!(traj.max_abs_velocity() <= 0.05);
+        // Every transition posture holds the CoM in the remaining support, and the moves end on
+        // the obstacle: the last contact phases are all on the box.
+        for m in plan.transitions.iter().flat_map(|t| &t.moves) {
+            assert!(m.com_margin >= plan.settings.com_margin - 1e-6, "{name}: {m:?}");
+            assert!(m.control_points >= 5, "{name}: {m:?}");
+            // Touchdown: a single new contact in reach-to-support mode (θ ≤ φ); a forearm
+            // landing elbow and hand together carries its shoulder through the elbow, which
+            // lands inside the friction cone (θ ≤ atan µ, no sliding) though not always
+            // within φ = 25° (28-32° for the left elbow: the CoM, still on the feet and the
+            // other hand, cannot go further forward).
+            let phi = plan.settings.reach_angle_deg + 0.5;
+            let angles = &m.touchdown_angle_deg;
+            match angles.len() {
+                0 => {}
+                1 => assert!(angles[0] <= phi, "{name}: {m:?}"),
+                _ => {
+                    let proximal = angles.iter().copied().fold(f64::INFINITY, f64::min);
+                    assert!(proximal <= 0.8f64.atan().to_degrees(), "{name}: {m:?}");
+                }
+            }
+        }
+        let end = plan.motion.duration;
+        let last: Vec<_> = plan.motion.supports_at(end).collect();
+        assert!(
+            !last.is_empty() && last.iter().all(|p| p.surface.starts_with("box")),
+            "{name}: {last:?}"
+        );
+    }
+}
+
+/// The knee's straight path from in front of the box onto it would cut through the box's
+/// front edge; the arc (eq. 4.29) with the offsets of eq. (4.30) keeps the moving leg at least
+/// p_safe away from it at every intermediate control point.
+#[test]
+fn an_arc_whose_chord_hits_the_box_is_lifted_clear_of_it() {
+    let (plan, _) = thesis();
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+    let knee = robot.contact(robot.contact_id("LKnee").unwrap());
+    let p_safe = plan.settings.arc.safety_distance;
+    let moves: Vec<_> = plan
+        .transitions
+        .iter()
+        .flat_map(|t| &t.moves)
+        .filter(|m| m.makes == ["LKnee"] && m.breaks == ["LFoot"])
+        .collect();
+    assert_eq!(moves.len(), 1, "{moves:?}");
+    let m = moves[0];
+    let [start, end] = m.paths[0];
+    let (a, b) = (nalgebra::Vector3::from(start), nalgebra::Vector3::from(end));
+    let obstacle = &scene.obstacles[0];
+    // The knee sphere along the chord enters the box.
+    let hits = (0..=100).any(|k| obstacle.contains(&(a + (b - a) * (k as f64 / 100.0)), 0.7 * knee.radius));
+    assert!(
+        hits,
+        "the chord {start:?} → {end:?} does not hit the box: pick another move"
+    );
+    assert!(m.apex[0] >= obstacle.top_height() + plan.settings.arc.safety_height - 1e-12);
+    assert!(m.offsets > 0, "{m:?}");
+    assert!(m.min_clearance >= p_safe - 1e-3, "{m:?}");
+}
+
+/// Bad input to the motion stage and the validation: one-line errors, no panic.
+#[test]
+fn bad_settings_and_mismatched_motions_are_errors() {
+    let (plan, _) = thesis();
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+    let mut settings = MotionSettings::default();
+    settings.trajectory.max_velocity = 0.0;
+    let err = MotionPlanner::new(&robot, &scene, settings).err().unwrap().to_string();
+    assert!(err.contains("max_velocity") && !err.contains('\n'), "{err}");
+    for rate in [0.0, -1.0, f64::NAN, 1e12] {
+        let s = ValidationSettings {
+            rate_hz: rate,
+            ..ValidationSettings::default()
+        };
+        let err = validate(&robot, &scene, &plan.motion, &s).unwrap_err().to_string();
+        assert!(err.contains("rate") && !err.contains('\n'), "{rate}: {err}");
+    }
+    // A motion for another robot (29 DOF) is not validated against this one.
+    let other = mcplan_robot::builtin("coman29").unwrap();
+    let err = validate(&other, &scene, &plan.motion, &ValidationSettings::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("joints"), "{err}");
+    // A contact phase naming a surface the scene lacks.
+    let mut motion = plan.motion.clone();
+    motion.contact_phases[0].surface = "moon".into();
+    let err = validate(&robot, &scene, &motion, &ValidationSettings::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("moon"), "{err}");
+}
+
+#[test]
+fn capsule_self_overlap_is_confirmed_on_the_mesh_hulls() {
+    // Kneeling on the box with one knee (state 4) the thigh's capsule sinks about 14 mm into
+    // the waist's, whose capsule is some 3 cm fatter than the waist at the thighs: the mesh
+    // hulls stay apart. Without exact geometry the capsules' depth is what is reported.
+    let (plan, r) = thesis();
+    assert!(
+        r.max_capsule_self_overlap.value > 0.005,
+        "{:?}",
+        r.max_capsule_self_overlap
+    );
+    assert!(
+        r.max_self_penetration.value < r.max_capsule_self_overlap.value - 0.005,
+        "{r:?}"
+    );
+    let mut capsules_only = mcplan_robot::builtin("coman").unwrap();
+    capsules_only.exact_collisions = None;
+    let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+    let without = validate(&capsules_only, &scene, &plan.motion, &ValidationSettings::default()).unwrap();
+    assert_eq!(without.max_self_penetration, without.max_capsule_self_overlap);
+    assert!((without.max_capsule_self_overlap.value - r.max_capsule_self_overlap.value).abs() < 1e-12);
+    assert!(!without.passed);
+}

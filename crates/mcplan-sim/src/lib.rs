@@ -1,0 +1,49 @@
+//! Executes a planned [`Motion`](mcplan_trajectory::Motion) in a physics simulator with the
+//! controllers of thesis §4.6 and reports what happened: falls, contacts against the planned
+//! contact phases, tracking error, torques, speed.
+//!
+//! ```no_run
+//! // A plan folder written by `mcplan climb --out plan`.
+//! let motion = mcplan_trajectory::Motion::from_json(&std::fs::read_to_string("plan/motion.json")?)?;
+//! let robot = mcplan_robot::builtin("coman")?;
+//! let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+//! let report = mcplan_sim::simulate(&robot, &scene, &motion, &Default::default())?;
+//! println!("{}", report.summary());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Measured here (tests in `tests/ablation.rs`, `tests/stand.rs`, `tests/mujoco.rs`), COMAN-23
+//! at 1 kHz: with the thesis gains alone (no gravity feed-forward) the knees sag ~0.26 rad and
+//! the robot falls within 2 s even holding its home posture (rapier 1.74 s, MuJoCo 1.53 s);
+//! feed-forward that ignores what the contacts carry falls as fast; the contact-aware
+//! feed-forward holds home with 0.3 mrad error and tracks a 0.9 rad knee crouch within
+//! 0.5 mrad. Explicit PD (Kd 20) without armature diverges within 10 ms; with armature
+//! Kd·dt/2 = 0.01 kg·m² it stands.
+//!
+//! The [`Engine`] trait is the simulator interface; [`rapier::RapierEngine`] the embedded
+//! backend (rapier3d-f64, multibody joints). The robot model is constant
+//! ([`mcplan_robot::Robot`]); the mutable state lives in the engine and the controller.
+
+mod contact_log;
+mod control;
+mod engine;
+mod error;
+pub mod gravity;
+#[cfg(feature = "mujoco")]
+pub mod mujoco;
+mod plot;
+pub mod rapier;
+mod report;
+mod run;
+mod settings;
+
+pub use contact_log::{ContactLoss, ContactRecord, UnplannedContact};
+pub use control::{ControlInput, Controller, ControllerLaws, JointMode};
+pub use engine::{BodyMass, Engine, EngineContact, JointCommand};
+pub use error::SimError;
+pub use plot::plot_svg;
+pub use report::{Fall, JointTorque, JointTracking, SimulationReport, TimeSeries};
+pub use run::{initial_configuration, simulate};
+pub use settings::{
+    Actuation, ControllerGains, EngineKind, GravityCompensation, ImpedanceGains, PidGains, Push, SimulationSettings,
+};

@@ -1,0 +1,174 @@
+//! The robot model and scene as an MJCF document.
+
+use std::fmt::Write;
+
+use mcplan_model::math::{Iso3, Vec3};
+use mcplan_model::shape::Geometry;
+use mcplan_model::{BodyId, Model};
+use mcplan_scene::Scene;
+use nalgebra::{DVector, UnitQuaternion};
+
+use super::err;
+use crate::{SimError, SimulationSettings};
+
+/// MJCF name of model body `b`.
+pub(super) fn body_name(b: usize) -> String {
+    format!("body{b}")
+}
+
+/// MJCF name of scene solid `k` (0 the ground, `k + 1` obstacle `k`).
+pub(super) fn solid_name(k: usize) -> String {
+    format!("solid{k}")
+}
+
+fn v3(v: &Vec3) -> String {
+    format!("{} {} {}", v.x, v.y, v.z)
+}
+
+/// `pos` and `quat` (MuJoCo's w x y z) of a placement.
+fn placement(iso: &Iso3) -> String {
+    let q = UnitQuaternion::from_rotation_matrix(&iso.rotation);
+    format!(
+        "pos=\"{}\" quat=\"{} {} {} {}\"",
+        v3(&iso.translation.vector),
+        q.w,
+        q.i,
+        q.j,
+        q.k
+    )
+}
+
+/// Robot geoms collide only with scene geoms (contype 1 / conaffinity 2 against 2 / 1), and
+/// carry no friction of their own: MuJoCo takes the larger coefficient of a pair, so the
+/// scene's decides.
+const ROBOT_GEOM: &str = "contype=\"1\" conaffinity=\"2\" friction=\"0 0.005 0.0001\"";
+
+/// Smallest mass and principal inertia given to a body (as in the rapier backend).
+const MIN_MASS: f64 = 1e-4;
+const MIN_INERTIA: f64 = 1e-8;
+
+pub(super) fn write(
+    model: &Model,
+    scene: &Scene,
+    q: &DVector<f64>,
+    settings: &SimulationSettings,
+    damping: &[f64],
+) -> Result<String, SimError> {
+    let mut x = String::new();
+    let w = |e: std::fmt::Error| err(e.to_string());
+    writeln!(x, "<mujoco model=\"{}\">", model.name.replace('"', "'")).map_err(w)?;
+    // Masses and inertias are the URDF's, never from geoms; balanceinertia only fixes URDF
+    // inertias that violate the triangle inequality (none on COMAN).
+    writeln!(
+        x,
+        "<compiler angle=\"radian\" inertiafromgeom=\"false\" balanceinertia=\"true\"/>"
+    )
+    .map_err(w)?;
+    writeln!(
+        x,
+        "<option timestep=\"{}\" gravity=\"0 0 {}\" integrator=\"implicitfast\" iterations=\"{}\"/>",
+        settings.timestep(),
+        -mcplan_model::GRAVITY,
+        settings.solver_iterations.max(10)
+    )
+    .map_err(w)?;
+    writeln!(x, "<worldbody>").map_err(w)?;
+    writeln!(
+        x,
+        "<geom name=\"{}\" type=\"box\" size=\"100 100 1\" pos=\"0 0 {}\" friction=\"{} 0.005 0.0001\" contype=\"2\" conaffinity=\"1\"/>",
+        solid_name(0),
+        scene.ground.height - 1.0,
+        scene.ground.friction
+    )
+    .map_err(w)?;
+    for (k, o) in scene.obstacles.iter().enumerate() {
+        writeln!(
+            x,
+            "<geom name=\"{}\" type=\"box\" size=\"{}\" {} friction=\"{} 0.005 0.0001\" contype=\"2\" conaffinity=\"1\"/>",
+            solid_name(k + 1),
+            v3(&o.half_extents()),
+            placement(&o.world_from_box()),
+            o.friction
+        )
+        .map_err(w)?;
+    }
+    let base = mcplan_model::configuration::base_pose(model, q);
+    write_body(&mut x, model, BodyId(0), &base, settings, damping)?;
+    writeln!(x, "</worldbody>\n</mujoco>").map_err(w)?;
+    Ok(x)
+}
+
+fn write_body(
+    x: &mut String,
+    model: &Model,
+    b: BodyId,
+    parent_from_body: &Iso3,
+    settings: &SimulationSettings,
+    damping: &[f64],
+) -> Result<(), SimError> {
+    let w = |e: std::fmt::Error| err(e.to_string());
+    let body = &model.bodies[b.0];
+    writeln!(x, "<body name=\"{}\" {}>", body_name(b.0), placement(parent_from_body)).map_err(w)?;
+    if b.0 == 0 {
+        writeln!(x, "<freejoint name=\"root\"/>").map_err(w)?;
+    } else {
+        let k = b.0 - 1;
+        let j = &model.joints[k];
+        let range = if j.kind == mcplan_model::JointKind::Revolute && j.lower.is_finite() && j.upper.is_finite() {
+            format!("limited=\"true\" range=\"{} {}\"", j.lower, j.upper)
+        } else {
+            "limited=\"false\"".into()
+        };
+        writeln!(
+            x,
+            "<joint name=\"{}\" type=\"hinge\" axis=\"{}\" {range} armature=\"{}\" damping=\"{}\"/>",
+            j.name.replace('"', "'"),
+            v3(&j.axis),
+            settings.armature,
+            damping[k]
+        )
+        .map_err(w)?;
+    }
+    let i = &body.inertia;
+    let r = &i.rotational;
+    writeln!(
+        x,
+        "<inertial pos=\"{}\" mass=\"{}\" fullinertia=\"{} {} {} {} {} {}\"/>",
+        v3(&i.com),
+        i.mass.max(MIN_MASS),
+        r[(0, 0)].max(MIN_INERTIA),
+        r[(1, 1)].max(MIN_INERTIA),
+        r[(2, 2)].max(MIN_INERTIA),
+        r[(0, 1)],
+        r[(0, 2)],
+        r[(1, 2)]
+    )
+    .map_err(w)?;
+    for s in &body.collisions {
+        let (kind, size) = match &s.geometry {
+            Geometry::Box { half_extents } => ("box", v3(half_extents)),
+            Geometry::Sphere { radius } => ("sphere", format!("{radius}")),
+            Geometry::Capsule { radius, half_length } => ("capsule", format!("{radius} {half_length}")),
+            Geometry::Cylinder { radius, half_length } => ("cylinder", format!("{radius} {half_length}")),
+            Geometry::Mesh { .. } => {
+                return Err(err(format!(
+                    "mesh collision of link {:?}: use the capsule model with the mujoco engine",
+                    s.link
+                )));
+            }
+        };
+        writeln!(
+            x,
+            "<geom type=\"{kind}\" size=\"{size}\" {} {ROBOT_GEOM} density=\"0\"/>",
+            placement(&s.body_from_shape)
+        )
+        .map_err(w)?;
+    }
+    for (k, j) in model.joints.iter().enumerate() {
+        if j.parent == b {
+            write_body(x, model, BodyId(k + 1), &j.parent_from_joint, settings, damping)?;
+        }
+    }
+    writeln!(x, "</body>").map_err(w)?;
+    Ok(())
+}

@@ -1,0 +1,183 @@
+//! The simulation report (`simulation.json`).
+
+use serde::{Deserialize, Serialize};
+
+use crate::SimulationSettings;
+use crate::contact_log::{ContactLoss, ContactRecord, UnplannedContact};
+
+/// When and how the robot fell.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fall {
+    /// Simulated time the threshold was crossed (s).
+    pub time: f64,
+    /// Base height above the ground then (m).
+    pub base_height: f64,
+    /// The planned base height then (m).
+    pub planned_base_height: f64,
+    /// Angle between the base z axis and the planned one then (rad).
+    pub tilt: f64,
+    /// Which threshold: `base drop` or `tilt`.
+    pub reason: String,
+}
+
+/// Tracking error of one joint against the planned reference.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointTracking {
+    /// Joint name.
+    pub joint: String,
+    /// Control mode (`pid`, `impedance`).
+    pub mode: String,
+    /// Root-mean-square of reference − measured (rad).
+    pub rms: f64,
+    /// Largest |reference − measured| (rad).
+    pub max: f64,
+}
+
+/// Peak actuator torque of one joint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointTorque {
+    /// Joint name.
+    pub joint: String,
+    /// Largest |τ| commanded (N·m), evaluated at the start of each step.
+    pub peak: f64,
+    /// When (s).
+    pub time: f64,
+    /// The URDF effort limit (N·m), if any.
+    pub effort_limit: Option<f64>,
+}
+
+/// Time series for plots, at the settings' `plot_rate_hz`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSeries {
+    /// Sample times (s).
+    pub time: Vec<f64>,
+    /// Base (pelvis) height above the ground (m).
+    pub base_height: Vec<f64>,
+    /// Signed distance of the CoM xy inside the support polygon of the detected contacts
+    /// (m, positive inside); `None` when fewer than three contact points are detected.
+    pub com_margin: Vec<Option<f64>>,
+    /// Angle between the simulated and the planned base orientation (rad).
+    #[serde(default)]
+    pub base_tilt_error: Vec<f64>,
+    /// Distance of the simulated base from its planned position (m).
+    #[serde(default)]
+    pub base_position_error: Vec<f64>,
+    /// Horizontal distance of the simulated CoM from the planned one (m).
+    #[serde(default)]
+    pub com_error: Vec<f64>,
+    /// Signed margin of the planned CoM in the polygon of the detected contacts (m), as
+    /// `com_margin`: where it is small the plan itself leaves no room, where only
+    /// `com_margin` is, execution drifted.
+    #[serde(default)]
+    pub planned_com_margin: Vec<Option<f64>>,
+}
+
+/// What happened when a motion was executed: `simulation.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationReport {
+    /// Engine name.
+    pub engine: String,
+    /// Robot name.
+    pub robot: String,
+    /// The settings the run used.
+    pub settings: SimulationSettings,
+    /// Planned motion duration (s).
+    pub motion_duration: f64,
+    /// Simulated time (s): motion plus settling, or less if it fell.
+    pub simulated_time: f64,
+    /// Climb succeeded: not fallen, and at the end supported by the obstacle alone (no
+    /// ground contact) with the base above the obstacle's top.
+    pub success: bool,
+    /// One line saying why (not) a success.
+    pub outcome: String,
+    /// When the self-positioning joints (ankles) were released (θd = θ, eq. 4.32): the start
+    /// of the first hand or elbow support phase; `None` if never (or disabled). From then on
+    /// an ankle is released only while its foot is a planned support.
+    pub self_positioning_from: Option<f64>,
+    /// The fall, if the base dropped or tilted past the thresholds.
+    pub fell: Option<Fall>,
+    /// Base position at the end (m).
+    pub final_base_position: [f64; 3],
+    /// Every contact point's touching intervals, per surface.
+    pub contacts: Vec<ContactRecord>,
+    /// Planned supports absent longer than `contact_loss_time`.
+    pub contact_losses: Vec<ContactLoss>,
+    /// Contacts no planned phase explains, longer than `contact_loss_time`.
+    pub unplanned_contacts: Vec<UnplannedContact>,
+    /// The motion's planned contact phases, the last ones extended through settling.
+    pub planned_phases: Vec<mcplan_trajectory::SupportInterval>,
+    /// Per-joint tracking error.
+    pub tracking: Vec<JointTracking>,
+    /// Largest RMS tracking error over the joints (rad).
+    pub tracking_rms_max: f64,
+    /// Largest tracking error of any joint at any time (rad).
+    pub tracking_max: f64,
+    /// Per-joint peak torques.
+    pub peak_torques: Vec<JointTorque>,
+    /// Simulated time over wall-clock time.
+    pub real_time_factor: f64,
+    /// Wall-clock time of the run (s).
+    pub wall_time: f64,
+    /// Time series for the plot.
+    pub series: TimeSeries,
+}
+
+impl SimulationReport {
+    /// The report as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+
+    /// A few lines for a person.
+    pub fn summary(&self) -> String {
+        let mut s = format!(
+            "simulation ({}, {} at {:.0} Hz): {}\n  simulated {:.2} s of a {:.2} s motion, real-time factor {:.1}\n",
+            self.engine,
+            self.robot,
+            self.settings.rate_hz,
+            self.outcome,
+            self.simulated_time,
+            self.motion_duration,
+            self.real_time_factor
+        );
+        s += &format!(
+            "  tracking: worst RMS {:.4} rad, worst error {:.4} rad\n",
+            self.tracking_rms_max, self.tracking_max
+        );
+        if let Some(t) = self.peak_torques.iter().max_by(|a, b| a.peak.total_cmp(&b.peak)) {
+            s += &format!("  peak torque: {:.1} N·m ({} at {:.2} s)\n", t.peak, t.joint, t.time);
+        }
+        let over: Vec<&str> = self
+            .peak_torques
+            .iter()
+            .filter(|t| t.effort_limit.is_some_and(|e| t.peak > e))
+            .map(|t| t.joint.as_str())
+            .collect();
+        if !over.is_empty() {
+            s += &format!("  over the URDF effort limit: {}\n", over.join(", "));
+        }
+        s += &format!(
+            "  contact losses: {}, unplanned contacts: {}\n",
+            self.contact_losses.len(),
+            self.unplanned_contacts.len()
+        );
+        for l in self.contact_losses.iter().take(5) {
+            s += &format!(
+                "    lost {} on {} from {:.2} s to {:.2} s\n",
+                l.contact, l.surface, l.start, l.end
+            );
+        }
+        for u in self.unplanned_contacts.iter().take(5) {
+            s += &format!(
+                "    unplanned {} on {} from {:.2} s to {:.2} s\n",
+                u.contact, u.surface, u.start, u.end
+            );
+        }
+        s
+    }
+}

@@ -1,0 +1,104 @@
+//! Motions built by hand for the simulator tests and benches: holding a posture, and a
+//! crouch-and-return, both standing on the ground with both feet.
+
+#![allow(dead_code)]
+
+use mcplan_model::{Data, forward_kinematics};
+use mcplan_robot::Robot;
+use mcplan_trajectory::{
+    BasePlacement, Motion, NamedConfiguration, SupportInterval, Trajectory, TrajectorySettings, WaypointKind,
+    WaypointLabel,
+};
+use nalgebra::DVector;
+
+/// `q` with its base lowered or raised so the left sole rests at z = 0.
+pub fn on_ground(robot: &Robot, q: &DVector<f64>) -> DVector<f64> {
+    let mut data = Data::new(&robot.model);
+    let sole = robot.model.frame_id("l_sole").unwrap();
+    let z = forward_kinematics(&robot.model, &mut data, q)
+        .unwrap()
+        .world_from_frame(sole)
+        .translation
+        .z;
+    let mut q = q.clone();
+    q[2] -= z;
+    q
+}
+
+fn base_of(q: &DVector<f64>) -> BasePlacement {
+    BasePlacement {
+        position: [q[0], q[1], q[2]],
+        quaternion_xyzw: [q[3], q[4], q[5], q[6]],
+    }
+}
+
+/// A motion through `postures` (full configurations on the ground) at `max_velocity`,
+/// with both feet planned on the ground throughout.
+pub fn motion_through(robot: &Robot, postures: &[DVector<f64>], max_velocity: f64, min_segment: f64) -> Motion {
+    let model = &robot.model;
+    let names: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
+    let waypoints: Vec<Vec<f64>> = postures
+        .iter()
+        .map(|q| q.as_slice()[model.base_nq()..].to_vec())
+        .collect();
+    let settings = TrajectorySettings {
+        max_velocity,
+        min_segment_duration: min_segment,
+    };
+    let trajectory = Trajectory::through(names.clone(), waypoints, &settings).unwrap();
+    let duration = trajectory.duration();
+    let q0 = &postures[0];
+    let phases = ["LFoot", "RFoot"]
+        .iter()
+        .map(|c| SupportInterval {
+            contact: c.to_string(),
+            surface: "ground".into(),
+            start: 0.0,
+            end: duration,
+            position: [0.0, 0.0, 0.0],
+        })
+        .collect();
+    Motion {
+        robot: robot.profile.name.clone(),
+        duration,
+        initial_configuration: NamedConfiguration {
+            base: base_of(q0),
+            joints: names
+                .iter()
+                .cloned()
+                .zip(q0.as_slice()[model.base_nq()..].iter().copied())
+                .collect(),
+        },
+        base: postures.iter().map(base_of).collect(),
+        labels: postures
+            .iter()
+            .map(|_| WaypointLabel {
+                kind: WaypointKind::KeyFrame,
+                state: 0,
+            })
+            .collect(),
+        contact_phases: phases,
+        trajectory,
+    }
+}
+
+/// The home posture held for `seconds`.
+pub fn hold_home(robot: &Robot, seconds: f64) -> Motion {
+    let q = on_ground(robot, &robot.home);
+    motion_through(robot, &[q.clone(), q], 0.05, seconds)
+}
+
+/// Home → knees at `knee` rad with hips and ankles keeping the feet flat and the trunk
+/// upright (hip = ankle = −knee/2) → home, at `max_velocity`.
+pub fn crouch(robot: &Robot, knee: f64, max_velocity: f64) -> Motion {
+    let model = &robot.model;
+    let mut low = robot.home.clone();
+    for side in ["L", "R"] {
+        low[model.q_index(model.joint_id(&format!("{side}KneeSag")).unwrap())] = knee;
+        low[model.q_index(model.joint_id(&format!("{side}HipSag")).unwrap())] = -knee / 2.0;
+        low[model.q_index(model.joint_id(&format!("{side}AnkSag")).unwrap())] = -knee / 2.0;
+    }
+    let home = on_ground(robot, &robot.home);
+    let low = on_ground(robot, &low);
+    motion_through(robot, &[home.clone(), low, home], max_velocity, 0.01)
+}
