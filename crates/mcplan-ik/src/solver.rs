@@ -689,6 +689,21 @@ fn assemble_tasks(
                 kin.point_jacobian_into(*frame, &Vec3::zeros(), jac3);
                 write_axes(rows, r0, scale, *axes, &(target - x), jac3, res);
             }
+            TaskKind::FrameOrientation { frame, target, axes } => {
+                let x = kin.world_from_frame(*frame);
+                kin.frame_jacobian_into(*frame, jac6);
+                let er = log3(&(target * x.rotation.inverse()));
+                let mut sq = 0.0;
+                for a in axes.indices() {
+                    rows.e[*r0] = scale * er[a];
+                    for c in 0..model.nv() {
+                        rows.j[(*r0, c)] = scale * jac6[(3 + a, c)];
+                    }
+                    sq += er[a] * er[a];
+                    *r0 += 1;
+                }
+                res.rotation = Some(sq.sqrt());
+            }
             TaskKind::Com { target, axes } => {
                 let x = kin.com();
                 kin.com_jacobian_into(jac3);
@@ -857,6 +872,13 @@ fn validate_task(model: &Model, index: usize, task: &Task) -> Result<(), IkError
         TaskKind::FramePosition { frame, target, axes } => {
             frame_ok(*frame)?;
             finite3(target)?;
+            no_axes(*axes, &name)?;
+        }
+        TaskKind::FrameOrientation { frame, target, axes } => {
+            frame_ok(*frame)?;
+            if !target.matrix().iter().all(|x| x.is_finite()) {
+                return Err(IkError::NonFinite(format!("{}: target orientation", name())));
+            }
             no_axes(*axes, &name)?;
         }
         TaskKind::Com { target, axes } => {

@@ -77,6 +77,21 @@ pub enum TaskSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         weight: Option<f64>,
     },
+    /// Orientation of a frame about chosen world axes (`"xy"` holds its tilt, leaves its spin).
+    FrameOrientation {
+        /// Frame name.
+        frame: String,
+        /// Target orientation (unit quaternion, x, y, z, w).
+        quaternion_xyzw: [f64; 4],
+        /// Constrained world axes (default `"xyz"`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        axes: Option<String>,
+        /// Priority.
+        priority: PrioritySpec,
+        /// Weight (soft tasks only).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        weight: Option<f64>,
+    },
     /// Centre of mass: a 2-entry target constrains x, y; a 3-entry one x, y, z.
     Com {
         /// Target (m).
@@ -471,6 +486,25 @@ fn resolve_task(robot: &Robot, t: &TaskSpec) -> Result<(Task, String), String> {
                 },
                 priority_of(*priority, *weight)?,
                 format!("frame_position:{frame}"),
+            )
+        }
+        TaskSpec::FrameOrientation {
+            frame,
+            quaternion_xyzw,
+            axes,
+            priority,
+            weight,
+        } => {
+            let id = frame_of(robot, frame)?;
+            let target = rotation_of(*quaternion_xyzw).map_err(|m| format!("target: {m}"))?;
+            (
+                TaskKind::FrameOrientation {
+                    frame: id,
+                    target,
+                    axes: axes_of(axes)?,
+                },
+                priority_of(*priority, *weight)?,
+                format!("frame_orientation:{frame}"),
             )
         }
         TaskSpec::Com {

@@ -3,6 +3,7 @@
 
 use mcplan_model::math::{Iso3, Vec3};
 use mcplan_model::{FrameId, JointId};
+use nalgebra::Rotation3;
 use serde::{Deserialize, Serialize};
 
 /// Which Cartesian axes (world x, y, z) a position task constrains.
@@ -45,6 +46,18 @@ pub enum TaskKind {
         /// Constrained axes.
         axes: Axes,
     },
+    /// The orientation of a frame about chosen world axes (the error is the world-axes
+    /// rotation vector of `target · R⁻¹`): `Axes::XY` holds a link's tilt and leaves its spin
+    /// about the vertical free, which is how a sphere resting on a level surface is kept from
+    /// rolling.
+    FrameOrientation {
+        /// The frame.
+        frame: FrameId,
+        /// Its target orientation in the world.
+        target: Rotation3<f64>,
+        /// Constrained world axes.
+        axes: Axes,
+    },
     /// The whole-body centre of mass, on chosen axes (xy or xyz).
     Com {
         /// Target CoM (world, m); only `axes` entries matter.
@@ -71,9 +84,10 @@ impl TaskKind {
     pub fn dimension(&self) -> usize {
         match self {
             TaskKind::FramePose { .. } => 6,
-            TaskKind::FramePosition { axes, .. } | TaskKind::Com { axes, .. } | TaskKind::BasePosition { axes, .. } => {
-                axes.count()
-            }
+            TaskKind::FramePosition { axes, .. }
+            | TaskKind::FrameOrientation { axes, .. }
+            | TaskKind::Com { axes, .. }
+            | TaskKind::BasePosition { axes, .. } => axes.count(),
             TaskKind::Posture { target } => target.len(),
         }
     }
@@ -83,6 +97,7 @@ impl TaskKind {
         match self {
             TaskKind::FramePose { .. } => "frame_pose",
             TaskKind::FramePosition { .. } => "frame_position",
+            TaskKind::FrameOrientation { .. } => "frame_orientation",
             TaskKind::Com { .. } => "com",
             TaskKind::Posture { .. } => "posture",
             TaskKind::BasePosition { .. } => "base_position",

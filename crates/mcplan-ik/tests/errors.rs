@@ -128,6 +128,52 @@ fn non_finite_target_orientation() {
     assert!(matches!(e, IkError::NonFinite(_)), "{e:?}");
 }
 
+/// The orientation task checks its frame, target and axes like the others.
+#[test]
+fn frame_orientation_tasks_are_checked_in_code_and_in_files() {
+    let mut p = valid();
+    let TaskKind::FramePose { frame, target } = p.tasks[0].kind.clone() else {
+        unreachable!()
+    };
+    let mut m = *target.rotation.matrix();
+    m[(2, 2)] = f64::INFINITY;
+    p.tasks.push(Task::hard(TaskKind::FrameOrientation {
+        frame,
+        target: nalgebra::Rotation3::from_matrix_unchecked(m),
+        axes: Axes::XYZ,
+    }));
+    let e = error_of(&p, None, &["orientation", "not finite"]);
+    assert!(matches!(e, IkError::NonFinite(_)), "{e:?}");
+    if let TaskKind::FrameOrientation { target: t, axes, .. } = &mut p.tasks.last_mut().unwrap().kind {
+        *t = target.rotation;
+        *axes = Axes([false, false, false]);
+    }
+    error_of(&p, None, &["frame_orientation", "no axis"]);
+
+    let task = |q: Value, axes: &str| {
+        let mut v = spec();
+        v["tasks"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"kind": "frame_orientation", "frame": "LLowLeg", "quaternion_xyzw": q, "axes": axes, "priority": "soft", "weight": 1.0}));
+        v
+    };
+    spec_error(&task(json!([0, 0, 0, 2]), "xy"), &["task 5", "not unit"]);
+    spec_error(&task(json!([0, 0, 0, 1]), "xw"), &["task 5", "axes"]);
+    let r = IkProblemSpec::from_json(&task(json!([0, 0, 0, 1]), "xy").to_string())
+        .unwrap()
+        .resolve(coman())
+        .unwrap();
+    assert_eq!(r.labels[5], "frame_orientation:LLowLeg");
+    assert!(matches!(
+        r.problem.tasks[5].kind,
+        TaskKind::FrameOrientation {
+            axes: Axes([true, true, false]),
+            ..
+        }
+    ));
+}
+
 #[test]
 fn seed_of_the_wrong_length() {
     let model = &coman().model;

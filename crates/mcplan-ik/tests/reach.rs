@@ -9,7 +9,7 @@ use common::*;
 use mcplan_geometry::{CollisionModel, ShapeRef, proximity};
 use mcplan_ik::{Axes, Clearance, ComPolygon, IkProblem, IkResult, IkSolver, IkStatus, Task, TaskKind};
 use mcplan_model::configuration::{lower_limits, upper_limits, within_limits};
-use mcplan_model::math::{Iso3, Vec3};
+use mcplan_model::math::{Iso3, Vec3, log3};
 use mcplan_model::shape::Geometry;
 use mcplan_model::testing::{SplitMix64, random_configuration};
 use mcplan_model::{Data, Model, forward_kinematics};
@@ -71,6 +71,56 @@ proptest! {
         prop_assert!(within_limits(model, &result.q, 1e-9), "seed {}: {:e}", seed, worst_limit_excess(model, &result.q));
         prop_assert!(result.iterations >= 1);
     }
+}
+
+/// A link's tilt held about the world x and y axes (as a resting sphere is kept from rolling),
+/// its spin left free: from random seeds the tilt reaches a target 0.3 rad off, checked by
+/// forward kinematics here, while the spin about z goes wherever the other tasks take it.
+#[test]
+fn a_frame_orientation_task_holds_the_tilt_and_leaves_the_spin_free() {
+    let robot = coman();
+    let model = &robot.model;
+    let knee = frame(robot, "LLowLeg");
+    let mut rng = SplitMix64::new(5);
+    let mut spins = Vec::new();
+    for case in 0..6 {
+        let q_star = random_configuration(model, &mut rng);
+        // The right sole held: the left leg and the base are free to tilt the left shank.
+        let mut tasks = feet_at(robot, &q_star);
+        tasks.remove(0);
+        let tilt = nalgebra::Rotation3::from_scaled_axis(Vec3::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), 0.0));
+        let target = tilt * placement(model, &q_star, knee).rotation;
+        tasks.push(Task::hard(TaskKind::FrameOrientation {
+            frame: knee,
+            target,
+            axes: Axes([true, true, false]),
+        }));
+        // A soft spin target the other way: the free axis follows it.
+        let spin = nalgebra::Rotation3::from_scaled_axis(Vec3::new(0.0, 0.0, rng.range(-0.5, 0.5)));
+        tasks.push(Task::soft(
+            TaskKind::FrameOrientation {
+                frame: knee,
+                target: spin * target,
+                axes: Axes::XYZ,
+            },
+            1.0,
+        ));
+        let p = problem(tasks);
+        let result = IkSolver::new(model).solve(model, None, &p, &q_star).unwrap();
+        assert_eq!(
+            result.status,
+            IkStatus::Converged,
+            "case {case}: {:?}",
+            result.residuals
+        );
+        assert_hard_met(model, &p, &result, 1e-6, &format!("case {case}"));
+        let reached = placement(model, &result.q, knee).rotation;
+        let err = log3(&(target * reached.inverse()));
+        assert!(err.x.abs() < 1e-6 && err.y.abs() < 1e-6, "case {case}: {err}");
+        spins.push(err.z.abs());
+    }
+    // The spin was free to move: it did, by more than the tilt tolerance.
+    assert!(spins.iter().any(|&s| s > 1e-2), "{spins:?}");
 }
 
 /// A left-hand target 1.2 m from the shoulder in eight directions, feet hard at home: the arm

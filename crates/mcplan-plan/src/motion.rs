@@ -835,7 +835,7 @@ impl<'a> MotionPlanner<'a> {
         // Where they landed, with the supports and heights held, is the answer when it is on
         // the surface; otherwise clamp onto it and solve again.
         let on_surface = relocated.iter().zip(&reached).all(|(r, p)| (p - r.point).norm() < 1e-4);
-        let heights = result.residuals[csup.len()..]
+        let heights = result.residuals[csup.len()..csup.len() + 2 * makes.len()]
             .iter()
             .step_by(2)
             .all(|r| r.max() <= s.hold_tolerance);

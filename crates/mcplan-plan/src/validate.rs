@@ -5,14 +5,14 @@
 
 use mcplan_geometry::{CollisionModel, ObstacleId, RobotShapeId, ShapeRef, proximity};
 use mcplan_model::configuration::set_base_pose;
-use mcplan_model::math::{Iso3, Vec3, iso_from_quat, quat_from_xyzw};
+use mcplan_model::math::{Iso3, Vec3, iso_from_quat, log3, quat_from_xyzw};
 use mcplan_model::shape::Geometry;
 use mcplan_model::{BodyId, Data, forward_kinematics};
-use mcplan_robot::{ContactId, Robot};
+use mcplan_robot::{ContactId, ContactKind, Robot};
 use mcplan_scene::{Scene, Surface};
 use mcplan_stability::SupportPolygon;
 use mcplan_trajectory::Motion;
-use nalgebra::{DVector, Translation3, Vector2};
+use nalgebra::{DVector, Rotation3, Translation3, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::PlanError;
@@ -121,6 +121,12 @@ pub struct ValidationReport {
     /// geometry confirms it (the capsules over-approximate the links).
     #[serde(default = "no_overlap")]
     pub max_capsule_self_overlap: Extreme,
+    /// Largest distance a supporting point contact would roll over its surface (m): a sphere
+    /// held at a fixed centre while its link tilts cannot stay put without slipping, so
+    /// without slip it rolls by `r (Δθ × n)`, integrated over its phase. Reported, not yet a
+    /// pass/fail check.
+    #[serde(default = "no_overlap")]
+    pub max_contact_rolling: Extreme,
     /// Closest approach of a link not in contact to an obstacle (m).
     pub min_clearance: Extreme,
     /// Every check passed.
@@ -220,11 +226,15 @@ pub fn validate(
         max_contact_penetration: Extreme::new(0.0),
         max_self_penetration: Extreme::new(0.0),
         max_capsule_self_overlap: Extreme::new(0.0),
+        max_contact_rolling: Extreme::new(0.0),
         min_clearance: Extreme::new(f64::INFINITY),
         passed: true,
         failures: Vec::new(),
     };
     let shapes = cm.robot_shapes().len();
+    // Per phase of a point contact: its frame's orientation at the last sample and the
+    // rolling displacement so far.
+    let mut rolling: Vec<Option<(Rotation3<f64>, Vec3)>> = vec![None; phases.len()];
     for &t in &times {
         motion.trajectory.position_at(t, &mut joints);
         motion.trajectory.velocity_at(t, &mut vel);
@@ -266,7 +276,7 @@ pub fn validate(
                 }
             }
         }
-        for (p, (c, surface)) in motion.contact_phases.iter().zip(&phases) {
+        for (k, (p, (c, surface))) in motion.contact_phases.iter().zip(&phases).enumerate() {
             if !(p.start <= t && t <= p.end) {
                 continue;
             }
@@ -276,6 +286,15 @@ pub fn validate(
                 .max((at - Vec3::from(p.position)).norm(), t, || p.contact.clone());
             let cp = robot.contact(*c);
             let placement = kin.world_from_frame(cp.frame);
+            if cp.kind == ContactKind::Point {
+                let now = placement.rotation;
+                let (before, rolled) = rolling[k].get_or_insert((now, Vec3::zeros()));
+                let turn = log3(&(now * before.inverse()));
+                *rolled += cp.radius * turn.cross(&surface.normal());
+                *before = now;
+                let d = rolled.norm();
+                report.max_contact_rolling.max(d, t, || p.contact.clone());
+            }
             points.extend(touch_points(cp, placement, at).map(|v| Vector2::new(v.x, v.y)));
         }
         let com = kin.com();

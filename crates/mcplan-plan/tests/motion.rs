@@ -231,3 +231,76 @@ fn capsule_self_overlap_is_confirmed_on_the_mesh_hulls() {
     assert!((without.max_capsule_self_overlap.value - r.max_capsule_self_overlap.value).abs() < 1e-12);
     assert!(!without.passed);
 }
+
+/// A sphere contact whose link tilts by θ about a horizontal axis through its centre cannot
+/// stay put without slipping; rolling instead, it travels r·θ. Here the whole robot turns by
+/// θ about the world x axis through the left hand's sphere centre, joints fixed: the
+/// validation reports the hand rolling r·θ (and no slip of the held centre to speak of).
+#[test]
+fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
+    use mcplan_model::configuration::{base_pose, set_base_pose};
+    use mcplan_model::math::{Vec3, quat_to_xyzw};
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    let (plan, _) = thesis();
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+    let model = &robot.model;
+    let hand = robot.contact_id("LHand").unwrap();
+    let cp = robot.contact(hand);
+    let mut motion = plan.motion.clone();
+    let waypoint = motion.trajectory.waypoints[0].clone();
+    motion.trajectory = mcplan_trajectory::Trajectory::through(
+        motion.trajectory.joint_names.clone(),
+        vec![waypoint.clone(), waypoint],
+        &mcplan_trajectory::TrajectorySettings::default(),
+    )
+    .unwrap();
+    motion.duration = motion.trajectory.duration();
+    motion.labels.truncate(2);
+    let mut q = mcplan_model::configuration::neutral(model);
+    let b = motion.base[0];
+    let rotation = mcplan_model::math::quat_from_xyzw(b.quaternion_xyzw, 1e-9).unwrap();
+    set_base_pose(
+        model,
+        &mut q,
+        &mcplan_model::math::iso_from_quat(Vec3::from(b.position), &rotation),
+    );
+    for (k, v) in motion.trajectory.waypoints[0].iter().enumerate() {
+        q[model.base_nq() + k] = *v;
+    }
+    let mut data = mcplan_model::Data::new(model);
+    let kin = mcplan_model::forward_kinematics(model, &mut data, &q).unwrap();
+    let centre = kin.world_from_frame(cp.frame).translation.vector;
+    let theta = 0.2;
+    let turn = Translation3::from(centre)
+        * nalgebra::Rotation3::from_axis_angle(&Vec3::x_axis(), theta)
+        * Translation3::from(-centre);
+    let turned = turn * base_pose(model, &q);
+    let quat = UnitQuaternion::from_rotation_matrix(&turned.rotation);
+    motion.base = vec![
+        b,
+        mcplan_trajectory::BasePlacement {
+            position: turned.translation.vector.into(),
+            quaternion_xyzw: quat_to_xyzw(&quat),
+        },
+    ];
+    motion.contact_phases = vec![mcplan_trajectory::SupportInterval {
+        contact: "LHand".into(),
+        surface: "ground".into(),
+        start: 0.0,
+        end: motion.duration,
+        position: (centre - cp.radius * Vec3::z()).into(),
+    }];
+    let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
+    let expected = cp.radius * theta;
+    assert!(
+        (r.max_contact_rolling.value - expected).abs() < 1e-9,
+        "{:?} vs {expected}",
+        r.max_contact_rolling
+    );
+    assert_eq!(r.max_contact_rolling.what, "LHand");
+    // Position and rotation are interpolated separately between the two bases, so the
+    // centre strays a little mid-way, but it is held at both ends.
+    assert!(r.max_contact_slip.value < 0.02, "{:?}", r.max_contact_slip);
+}

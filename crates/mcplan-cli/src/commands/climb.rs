@@ -498,6 +498,12 @@ fn table(s: &Summary) -> String {
             &v.max_self_penetration,
         ),
         (
+            "contact rolling (info)",
+            v.max_contact_rolling.value,
+            "m",
+            &v.max_contact_rolling,
+        ),
+        (
             "capsule self-overlap (info)",
             v.max_capsule_self_overlap.value.max(0.0),
             "m",

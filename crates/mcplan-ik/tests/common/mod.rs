@@ -58,6 +58,9 @@ pub fn task_error(model: &Model, q: &DVector<f64>, task: &Task) -> f64 {
             p.max(r)
         }
         TaskKind::FramePosition { frame, target, axes } => masked(target - position(model, q, *frame), *axes),
+        TaskKind::FrameOrientation { frame, target, axes } => {
+            masked(log3(&(target * placement(model, q, *frame).rotation.inverse())), *axes)
+        }
         TaskKind::Com { target, axes } => masked(target - com(model, q), *axes),
         TaskKind::BasePosition { target, axes } => masked(target - Vec3::new(q[0], q[1], q[2]), *axes),
         TaskKind::Posture { target } => target
