@@ -80,6 +80,10 @@ pub(crate) struct ShapeData {
     pub(crate) bound_center: Vec3,
     /// Radius of that sphere (m).
     pub(crate) bound_radius: Real,
+    /// Half extents of a box centred on the shape frame: the ground slab and obstacles are
+    /// far larger than their robot neighbours, so their bounding spheres reject nothing, but
+    /// the distance of a robot shape's sphere to the box itself does.
+    pub(crate) box_half_extents: Option<Vec3>,
 }
 
 fn positive(what: &str, x: Real) -> Result<Real, String> {
@@ -120,6 +124,7 @@ pub(crate) fn shape_data(geometry: &Geometry) -> Result<ShapeData, String> {
                 },
                 bound_center: Vec3::zeros(),
                 bound_radius: h.norm(),
+                box_half_extents: Some(*h),
             })
         }
         Geometry::Cylinder { radius, half_length } => {
@@ -137,6 +142,7 @@ pub(crate) fn shape_data(geometry: &Geometry) -> Result<ShapeData, String> {
                 },
                 bound_center: Vec3::zeros(),
                 bound_radius: radius.hypot(half_length),
+                box_half_extents: None,
             })
         }
         Geometry::Mesh { vertices, triangles } => convex_hull(vertices, triangles),
@@ -148,6 +154,7 @@ fn round(radius: Real, half_length: Real) -> ShapeData {
         primitive: Primitive::Round { radius, half_length },
         bound_center: Vec3::zeros(),
         bound_radius: radius + half_length,
+        box_half_extents: None,
     }
 }
 
@@ -210,6 +217,7 @@ fn convex_hull(vertices: &[Vec3], triangles: &[[u32; 3]]) -> Result<ShapeData, S
         },
         bound_center: centroid,
         bound_radius,
+        box_half_extents: None,
     })
 }
 

@@ -69,6 +69,20 @@ pub fn proximity(
     if (cb - ca).norm() - da.bound_radius - db.bound_radius > max_distance {
         return Ok(None);
     }
+    // A box against the other shape's bounding sphere: the sphere's distance to the box is a
+    // lower bound on the shapes' distance (and far tighter than the box's bounding sphere).
+    for (box_pose, half, centre, radius) in [
+        (&pose_a, da.box_half_extents, cb, db.bound_radius),
+        (&pose_b, db.box_half_extents, ca, da.bound_radius),
+    ] {
+        if let Some(h) = half {
+            let local = box_pose.inverse_transform_point(&centre);
+            let outside = Vec3::from_fn(|i, _| (local[i].abs() - h[i]).max(0.0)).norm();
+            if outside - radius > max_distance {
+                return Ok(None);
+            }
+        }
+    }
     let result = match (&da.primitive, &db.primitive) {
         (
             &Primitive::Round {

@@ -358,3 +358,36 @@ fn collision_model_is_shareable_across_threads() {
     shareable::<CollisionModel>();
     shareable::<Proximity>();
 }
+
+/// The early rejections never drop a pair that is within `max_distance`: capsules scattered
+/// around a large flat box (the ground slab's shape, whose bounding sphere rejects nothing)
+/// are reported exactly when their distance, queried without a cut-off, is within it.
+#[test]
+fn cut_off_queries_agree_with_the_exact_distance_around_a_large_box() {
+    let mut rng = mcplan_model::testing::SplitMix64::new(17);
+    let half = Vec3::new(5.0, 5.0, 0.5);
+    let mut near = 0;
+    for k in 0..400 {
+        let mut s = Scene::new();
+        let b = s.add(&format!("slab{k}"), world(), Geometry::Box { half_extents: half });
+        let centre = Vec3::new(rng.range(-5.5, 5.5), rng.range(-5.5, 5.5), rng.range(0.3, 0.9));
+        let tilt = Rot3::from_euler_angles(rng.range(-1.5, 1.5), rng.range(-1.5, 1.5), 0.0);
+        let capsule = Geometry::Capsule {
+            radius: rng.range(0.02, 0.08),
+            half_length: rng.range(0.0, 0.15),
+        };
+        let c = s.add(&format!("c{k}"), world() * iso(centre, tilt), capsule);
+        let exact = s.query(c, b, f64::INFINITY).unwrap().distance;
+        let cut = rng.range(0.0, 0.3);
+        for (x, y) in [(c, b), (b, c)] {
+            let got = s.query(x, y, cut);
+            assert_eq!(got.is_some(), exact <= cut, "case {k}: distance {exact}, cut-off {cut}");
+            if let Some(p) = got {
+                assert!((p.distance - exact).abs() < 1e-9, "case {k}");
+            }
+        }
+        near += usize::from(exact <= cut);
+    }
+    // Both sides of the cut-off were exercised.
+    assert!(near > 40 && near < 360, "{near}");
+}
