@@ -45,17 +45,26 @@ fn check(scene_name: &str) {
     );
 }
 
+/// The three heights run at once: three simulations on two cores take less wall time than the
+/// two rounds the test harness would give them as separate tests.
 #[test]
-fn the_thesis_climb_executes_in_simulation_at_0_25_m() {
-    check("experiment_025");
-}
-
-#[test]
-fn the_thesis_climb_executes_in_simulation_at_0_275_m() {
-    check("thesis_simulation");
-}
-
-#[test]
-fn the_thesis_climb_executes_in_simulation_at_0_31_m() {
-    check("experiment_031");
+fn the_thesis_climb_executes_in_simulation_at_0_25_0_275_and_0_31_m() {
+    let scenes = ["experiment_025", "thesis_simulation", "experiment_031"];
+    let failures: Vec<String> = std::thread::scope(|scope| {
+        let runs: Vec<_> = scenes.iter().map(|&scene| scope.spawn(move || check(scene))).collect();
+        runs.into_iter()
+            .zip(scenes)
+            .filter_map(|(run, scene)| {
+                run.join().err().map(|panic| {
+                    let message = panic
+                        .downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                        .unwrap_or_default();
+                    format!("{scene}: {message}")
+                })
+            })
+            .collect()
+    });
+    assert!(failures.is_empty(), "{failures:#?}");
 }
