@@ -199,13 +199,6 @@ pub fn validate(
     )
     .map_err(|e| invalid(e.to_string()))?;
     let ground_id = cm.obstacles().len() - 1;
-    // Each obstacle's placement and half extents, for rejecting far links cheaply.
-    let mut boxes: Vec<(Iso3, Vec3)> = scene
-        .obstacles
-        .iter()
-        .map(|o| (o.world_from_box(), o.half_extents()))
-        .collect();
-    boxes.push((ground, Vec3::new(50.0, 50.0, 0.5)));
     let mut data = Data::new(model);
     let self_pairs = self_collision_pairs(robot, &cm, &mut data)?;
     // The exact collision model, built the first time two capsules overlap.
@@ -303,22 +296,8 @@ pub fn validate(
         for s in 0..shapes {
             let shape = &cm.robot_shapes()[s];
             let in_contact = touching.contains(&shape.body);
-            let center = cm
-                .world_from_shape(&kin, ShapeRef::Robot(RobotShapeId(s)))
-                .translation
-                .vector;
-            let reach = shape.bounding_radius() + CHECKED_DISTANCE;
-            for (o, (world_from_box, half)) in boxes.iter().enumerate() {
-                // Cheap rejection against the box itself (the query's own bounding spheres do
-                // not reject a link from a large box or the ground slab).
-                let local = world_from_box.inverse_transform_point(&nalgebra::Point3::from(center));
-                let outside = (0..3)
-                    .map(|i| (local[i].abs() - half[i]).max(0.0))
-                    .map(|d| d * d)
-                    .sum::<f64>();
-                if outside > reach * reach {
-                    continue;
-                }
+            // Far links are rejected inside `proximity` (against each box, ground slab included).
+            for o in 0..cm.obstacles().len() {
                 let (a, b) = (ShapeRef::Robot(RobotShapeId(s)), ShapeRef::Obstacle(ObstacleId(o)));
                 let what = || format!("{} / {}", shape.link, cm.obstacles()[o].name);
                 // A penetration too deep for parry's EPA to measure counts as a deep one.
