@@ -704,6 +704,33 @@ fn assemble_tasks(
                 }
                 res.rotation = Some(sq.sqrt());
             }
+            TaskKind::RollingContact {
+                frame,
+                centre,
+                rotation,
+                radius,
+                normal,
+            } => {
+                let x = kin.world_from_frame(*frame);
+                kin.frame_jacobian_into(*frame, jac6);
+                let turn = log3(&(x.rotation * rotation.inverse()));
+                let target = centre + *radius * turn.cross(normal);
+                let ep = target - x.translation.vector;
+                // d(c − r θ×n) = J_v + r [n]× J_ω, with dθ ≈ ω (the steps are small turns).
+                let (n, r) = (normal, *radius);
+                for k in 0..3 {
+                    rows.e[start + k] = scale * ep[k];
+                }
+                for c in 0..model.nv() {
+                    let w = Vec3::new(jac6[(3, c)], jac6[(4, c)], jac6[(5, c)]);
+                    let nw = n.cross(&w);
+                    for k in 0..3 {
+                        rows.j[(start + k, c)] = scale * (jac6[(k, c)] + r * nw[k]);
+                    }
+                }
+                *r0 += 3;
+                res.position = Some(ep.norm());
+            }
             TaskKind::Com { target, axes } => {
                 let x = kin.com();
                 kin.com_jacobian_into(jac3);
@@ -880,6 +907,29 @@ fn validate_task(model: &Model, index: usize, task: &Task) -> Result<(), IkError
                 return Err(IkError::NonFinite(format!("{}: target orientation", name())));
             }
             no_axes(*axes, &name)?;
+        }
+        TaskKind::RollingContact {
+            frame,
+            centre,
+            rotation,
+            radius,
+            normal,
+        } => {
+            frame_ok(*frame)?;
+            finite3(centre)?;
+            if !rotation.matrix().iter().all(|x| x.is_finite()) {
+                return Err(IkError::NonFinite(format!("{}: previous orientation", name())));
+            }
+            if !(radius.is_finite() && *radius >= 0.0) {
+                return Err(IkError::Invalid(format!("{}: radius {radius} is not ≥ 0", name())));
+            }
+            let unit = (normal.norm() - 1.0).abs() <= 1e-6;
+            if !unit {
+                return Err(IkError::Invalid(format!(
+                    "{}: the surface normal is not a unit vector",
+                    name()
+                )));
+            }
         }
         TaskKind::Com { target, axes } => {
             finite3(target)?;

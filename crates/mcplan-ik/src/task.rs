@@ -58,6 +58,25 @@ pub enum TaskKind {
         /// Constrained world axes.
         axes: Axes,
     },
+    /// A sphere of `radius` on `frame` resting on a plane of unit `normal` that rolls over it
+    /// without slipping from the placement (`centre`, `rotation`) it had before: its centre
+    /// must be at `centre + radius (θ × normal)`, θ the world-axes rotation vector of
+    /// `R · rotation⁻¹` (a sphere's contact point has zero velocity when `ċ = r ω × n`).
+    /// Holding the centre alone (`FramePosition`) while the link tilts makes the sphere
+    /// slide on its surface. Chained from posture to posture it follows the rolling along a
+    /// path.
+    RollingContact {
+        /// The frame at the sphere's centre.
+        frame: FrameId,
+        /// The centre's previous position (world, m).
+        centre: Vec3,
+        /// The frame's previous orientation.
+        rotation: Rotation3<f64>,
+        /// Sphere radius (m).
+        radius: f64,
+        /// Unit normal of the surface it rolls on.
+        normal: Vec3,
+    },
     /// The whole-body centre of mass, on chosen axes (xy or xyz).
     Com {
         /// Target CoM (world, m); only `axes` entries matter.
@@ -84,6 +103,7 @@ impl TaskKind {
     pub fn dimension(&self) -> usize {
         match self {
             TaskKind::FramePose { .. } => 6,
+            TaskKind::RollingContact { .. } => 3,
             TaskKind::FramePosition { axes, .. }
             | TaskKind::FrameOrientation { axes, .. }
             | TaskKind::Com { axes, .. }
@@ -98,6 +118,7 @@ impl TaskKind {
             TaskKind::FramePose { .. } => "frame_pose",
             TaskKind::FramePosition { .. } => "frame_position",
             TaskKind::FrameOrientation { .. } => "frame_orientation",
+            TaskKind::RollingContact { .. } => "rolling_contact",
             TaskKind::Com { .. } => "com",
             TaskKind::Posture { .. } => "posture",
             TaskKind::BasePosition { .. } => "base_position",

@@ -128,6 +128,39 @@ fn non_finite_target_orientation() {
     assert!(matches!(e, IkError::NonFinite(_)), "{e:?}");
 }
 
+/// A rolling contact with a negative radius, a normal that is not unit or a non-finite
+/// centre is refused with a message naming it.
+#[test]
+fn rolling_contact_tasks_are_checked() {
+    let mut p = valid();
+    let TaskKind::FramePose { frame, target } = p.tasks[0].kind.clone() else {
+        unreachable!()
+    };
+    let rolling = |radius: f64, normal: Vec3, centre: Vec3| {
+        Task::hard(TaskKind::RollingContact {
+            frame,
+            centre,
+            rotation: target.rotation,
+            radius,
+            normal,
+        })
+    };
+    let c = target.translation.vector;
+    p.tasks.push(rolling(-0.01, Vec3::z(), c));
+    error_of(&p, None, &["rolling_contact", "radius"]);
+    *p.tasks.last_mut().unwrap() = rolling(0.05, Vec3::new(0.0, 0.0, 2.0), c);
+    error_of(&p, None, &["rolling_contact", "normal"]);
+    *p.tasks.last_mut().unwrap() = rolling(0.05, Vec3::z(), Vec3::new(f64::NAN, 0.0, 0.0));
+    let e = error_of(&p, None, &["not finite"]);
+    assert!(matches!(e, IkError::NonFinite(_)), "{e:?}");
+    *p.tasks.last_mut().unwrap() = rolling(0.05, Vec3::z(), c);
+    assert!(
+        mcplan_ik::IkSolver::new(&coman().model)
+            .solve(&coman().model, None, &p, &coman().home)
+            .is_ok()
+    );
+}
+
 /// The orientation task checks its frame, target and axes like the others.
 #[test]
 fn frame_orientation_tasks_are_checked_in_code_and_in_files() {

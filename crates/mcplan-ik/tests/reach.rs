@@ -123,6 +123,70 @@ fn a_frame_orientation_task_holds_the_tilt_and_leaves_the_spin_free() {
     assert!(spins.iter().any(|&s| s > 1e-2), "{spins:?}");
 }
 
+/// A knee sphere (r = 0.0609 m) on level ground, its shank tilted about a fixed horizontal
+/// axis in steps, each solved with a rolling-contact task from the step before: the centre
+/// stays at the sphere's height and moves by the rolled arc r·α along axis × n, measured by
+/// forward kinematics here, whether the turn is taken in one step or in ten.
+#[test]
+fn a_rolling_contact_task_rolls_the_sphere_by_its_arc_length() {
+    let robot = coman();
+    let model = &robot.model;
+    let knee = frame(robot, "LLowLeg");
+    let (radius, normal) = (0.0609, Vec3::z());
+    let mut rng = SplitMix64::new(11);
+    for case in 0..4 {
+        let q0 = random_configuration(model, &mut rng);
+        let heading = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
+        let axis = Vec3::new(heading.cos(), heading.sin(), 0.0);
+        let alpha: f64 = rng.range(0.15, 0.3) * if case % 2 == 0 { 1.0 } else { -1.0 };
+        let start = placement(model, &q0, knee);
+        let mut ends = Vec::new();
+        for steps in [1, 10] {
+            let mut q = q0.clone();
+            for k in 1..=steps {
+                let before = placement(model, &q, knee);
+                let turn = nalgebra::Rotation3::from_scaled_axis(axis * (alpha * k as f64 / steps as f64));
+                let mut tasks = feet_at(robot, &q0);
+                tasks.remove(0); // the left leg and the base free
+                tasks.push(Task::hard(TaskKind::RollingContact {
+                    frame: knee,
+                    centre: before.translation.vector,
+                    rotation: before.rotation,
+                    radius,
+                    normal,
+                }));
+                tasks.push(Task::hard(TaskKind::FrameOrientation {
+                    frame: knee,
+                    target: turn * start.rotation,
+                    axes: Axes::XYZ,
+                }));
+                let p = problem(tasks);
+                let result = IkSolver::new(model).solve(model, None, &p, &q).unwrap();
+                assert_eq!(
+                    result.status,
+                    IkStatus::Converged,
+                    "case {case}: {:?}",
+                    result.residuals
+                );
+                assert_hard_met(model, &p, &result, 1e-6, &format!("case {case}, step {k}/{steps}"));
+                q = result.q;
+            }
+            ends.push(position(model, &q, knee));
+        }
+        let expected = start.translation.vector + radius * alpha * axis.cross(&normal);
+        for (end, steps) in ends.iter().zip([1, 10]) {
+            // Each step meets its tasks to 1e-6; the errors add up over the steps.
+            let err = (end - expected).norm();
+            assert!(
+                err < 2e-6 * steps as f64,
+                "case {case}, {steps} steps: centre {end} expected {expected} ({err:.1e})"
+            );
+        }
+        // It did move (by the arc, several centimetres at these angles).
+        assert!((ends[0] - start.translation.vector).norm() > 0.009, "case {case}");
+    }
+}
+
 /// A left-hand target 1.2 m from the shoulder in eight directions, feet hard at home: the arm
 /// is pulled as far as it goes, and no joint ever leaves its range (while without limits the
 /// same problems do leave it, so the bounds are what keeps them in).

@@ -35,6 +35,8 @@ use mcplan_trajectory::{
 use nalgebra::{DVector, UnitQuaternion, Vector2};
 use serde::{Deserialize, Serialize};
 
+mod rolling;
+
 use crate::PlanError;
 use crate::arc::{Arc, ArcSettings, offset_point};
 use crate::hold::{
@@ -80,6 +82,13 @@ pub struct MotionSettings {
     /// Iteration limit of each IK solve: a control point that needs more is split in two
     /// (shorter steps converge in fewer).
     pub ik_max_iterations: usize,
+    /// Point supports roll over their surfaces as their links tilt instead of turning about
+    /// a fixed centre, which slides them (see `motion/rolling.rs`). Off by default: on the
+    /// thesis climb it removes the sliding but costs CoM margin where the second foot lifts
+    /// (5 → 2–3 mm) and the re-posed swing leg collides at 0.25 m; and the validation's slip
+    /// check, which holds a contact where it landed, counts the rolled touch points as slip
+    /// (its `max_contact_sliding` is the figure that applies).
+    pub rolling_supports: bool,
     /// Timing of the trajectory (v_max = 0.05 rad/s).
     pub trajectory: TrajectorySettings,
 }
@@ -100,6 +109,7 @@ impl Default for MotionSettings {
             ik_tolerance: 1e-5,
             hold_tolerance: 1e-3,
             ik_max_iterations: 200,
+            rolling_supports: false,
             trajectory: TrajectorySettings::default(),
         }
     }
@@ -307,7 +317,10 @@ impl<'a> MotionPlanner<'a> {
                 moves,
             });
         }
-        let (postures, map) = self.densify(postures)?;
+        let (mut postures, map) = self.densify(postures)?;
+        if self.settings.rolling_supports {
+            self.roll_supports(&mut postures)?;
+        }
         for m in transitions.iter_mut().flat_map(|t| t.moves.iter_mut()) {
             m.waypoints = [map[m.waypoints[0]], map[m.waypoints[1]]];
         }

@@ -122,11 +122,17 @@ pub struct ValidationReport {
     #[serde(default = "no_overlap")]
     pub max_capsule_self_overlap: Extreme,
     /// Largest distance a supporting point contact would roll over its surface (m): a sphere
-    /// held at a fixed centre while its link tilts cannot stay put without slipping, so
-    /// without slip it rolls by `r (Δθ × n)`, integrated over its phase. Reported, not yet a
-    /// pass/fail check.
+    /// that turns without sliding rolls by `r (Δθ × n)`, integrated over its phase.
+    /// Reported, not a pass/fail check.
     #[serde(default = "no_overlap")]
     pub max_contact_rolling: Extreme,
+    /// Largest distance a supporting point contact's surface slides over its support (m):
+    /// its touch point's move less the rolling. A sphere held at a fixed centre while its
+    /// link tilts slides by all of its rolling; one that rolls (the motion stage's
+    /// `rolling_supports`) moves its touch point instead. Reported, not a pass/fail check:
+    /// `max_contact_slip` is.
+    #[serde(default = "no_overlap")]
+    pub max_contact_sliding: Extreme,
     /// Closest approach of a link not in contact to an obstacle (m).
     pub min_clearance: Extreme,
     /// Every check passed.
@@ -220,6 +226,7 @@ pub fn validate(
         max_self_penetration: Extreme::new(0.0),
         max_capsule_self_overlap: Extreme::new(0.0),
         max_contact_rolling: Extreme::new(0.0),
+        max_contact_sliding: Extreme::new(0.0),
         min_clearance: Extreme::new(f64::INFINITY),
         passed: true,
         failures: Vec::new(),
@@ -274,9 +281,8 @@ pub fn validate(
                 continue;
             }
             let at = touch_point(robot, &kin, *c, surface);
-            report
-                .max_contact_slip
-                .max((at - Vec3::from(p.position)).norm(), t, || p.contact.clone());
+            let moved = at - Vec3::from(p.position);
+            report.max_contact_slip.max(moved.norm(), t, || p.contact.clone());
             let cp = robot.contact(*c);
             let placement = kin.world_from_frame(cp.frame);
             if cp.kind == ContactKind::Point {
@@ -285,8 +291,12 @@ pub fn validate(
                 let turn = log3(&(now * before.inverse()));
                 *rolled += cp.radius * turn.cross(&surface.normal());
                 *before = now;
-                let d = rolled.norm();
-                report.max_contact_rolling.max(d, t, || p.contact.clone());
+                report.max_contact_rolling.max(rolled.norm(), t, || p.contact.clone());
+                // What the sphere's surface slides over the support: its touch point's move
+                // less what rolling explains.
+                report
+                    .max_contact_sliding
+                    .max((moved - *rolled).norm(), t, || p.contact.clone());
             }
             points.extend(touch_points(cp, placement, at).map(|v| Vector2::new(v.x, v.y)));
         }

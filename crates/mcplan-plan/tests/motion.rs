@@ -14,6 +14,10 @@ fn thesis() -> &'static (MotionPlan, ValidationReport) {
 }
 
 fn plan(scene_name: &str) -> (MotionPlan, ValidationReport) {
+    plan_with(scene_name, MotionSettings::default())
+}
+
+fn plan_with(scene_name: &str, settings: MotionSettings) -> (MotionPlan, ValidationReport) {
     let robot = mcplan_robot::builtin("coman").unwrap();
     let scene = mcplan_scene::builtin(scene_name).unwrap();
     let seq = retarget(&ContactSequence::from_toml(DEMO).unwrap(), &robot, &scene).unwrap();
@@ -22,7 +26,7 @@ fn plan(scene_name: &str) -> (MotionPlan, ValidationReport) {
         .plan(&seq)
         .unwrap();
     let t = std::time::Instant::now();
-    let plan = MotionPlanner::new(&robot, &scene, MotionSettings::default())
+    let plan = MotionPlanner::new(&robot, &scene, settings)
         .unwrap()
         .plan(&keyframes)
         .unwrap();
@@ -303,4 +307,45 @@ fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
     // Position and rotation are interpolated separately between the two bases, so the
     // centre strays a little mid-way, but it is held at both ends.
     assert!(r.max_contact_slip.value < 0.02, "{:?}", r.max_contact_slip);
+}
+
+/// The default plan holds each knee and elbow sphere at a fixed centre while its link tilts,
+/// so its surface slides over the box by as much as it would roll (centimetres). With
+/// `rolling_supports` the postures are solved again so that the spheres roll: their touch
+/// points move by the rolling, measured independently by the validation's integration of
+/// r Δθ × n at 100 Hz, and the sliding left is the spline's interpolation error.
+#[test]
+fn rolling_supports_roll_the_knees_and_elbows_instead_of_sliding_them() {
+    let (_, fixed) = thesis();
+    assert!(
+        fixed.max_contact_rolling.value > 0.02,
+        "{:?}",
+        fixed.max_contact_rolling
+    );
+    assert!(
+        (fixed.max_contact_sliding.value - fixed.max_contact_rolling.value).abs() < 5e-3,
+        "fixed centres slide by their rolling: {:?} vs {:?}",
+        fixed.max_contact_sliding,
+        fixed.max_contact_rolling
+    );
+    let (_, rolled) = plan_with(
+        "thesis_simulation",
+        MotionSettings {
+            rolling_supports: true,
+            ..MotionSettings::default()
+        },
+    );
+    assert!(
+        rolled.max_contact_rolling.value > 0.02,
+        "{:?}",
+        rolled.max_contact_rolling
+    );
+    assert!(
+        rolled.max_contact_sliding.value < 2e-3,
+        "{:?}",
+        rolled.max_contact_sliding
+    );
+    // The touch points moved (by the rolling), so the slip check, which holds a contact to
+    // where it landed, sees them move.
+    assert!(rolled.max_contact_slip.value > 0.02, "{:?}", rolled.max_contact_slip);
 }

@@ -504,6 +504,12 @@ fn table(s: &Summary) -> String {
             &v.max_contact_rolling,
         ),
         (
+            "contact sliding (info)",
+            v.max_contact_sliding.value,
+            "m",
+            &v.max_contact_sliding,
+        ),
+        (
             "capsule self-overlap (info)",
             v.max_capsule_self_overlap.value.max(0.0),
             "m",

@@ -61,6 +61,17 @@ pub fn task_error(model: &Model, q: &DVector<f64>, task: &Task) -> f64 {
         TaskKind::FrameOrientation { frame, target, axes } => {
             masked(log3(&(target * placement(model, q, *frame).rotation.inverse())), *axes)
         }
+        TaskKind::RollingContact {
+            frame,
+            centre,
+            rotation,
+            radius,
+            normal,
+        } => {
+            let x = placement(model, q, *frame);
+            let turn = log3(&(x.rotation * rotation.inverse()));
+            (centre + *radius * turn.cross(normal) - x.translation.vector).norm()
+        }
         TaskKind::Com { target, axes } => masked(target - com(model, q), *axes),
         TaskKind::BasePosition { target, axes } => masked(target - Vec3::new(q[0], q[1], q[2]), *axes),
         TaskKind::Posture { target } => target

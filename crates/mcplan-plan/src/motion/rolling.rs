@@ -1,0 +1,132 @@
+//! Rolling supports: the postures solved again so that every point contact rolls over its
+//! surface instead of sliding.
+//!
+//! The transitions hold a point contact's sphere centre where it landed while its link tilts
+//! (the shank as the hips move over a knee, the forearm as the shoulders move over an elbow).
+//! A sphere that turns about a fixed centre slides on its surface; one that does not slide
+//! rolls, its centre moving by `r (Δθ × n)`. Executed in physics, friction makes it roll and
+//! the rest of the body follows: on the thesis climb the knees and elbows would roll 12–40 mm
+//! and the simulated base drifted 2 cm over the knee-up. This pass walks the postures in order
+//! and solves each again, the point contacts it shares with the posture before rolling on from
+//! where that one left them (`TaskKind::RollingContact`), a new contact held where it lands, a
+//! surface contact (a sole) held by its pose, and the posture itself as the soft reference.
+
+use mcplan_ik::{Axes, Task, TaskKind};
+use mcplan_model::configuration::{base_pose, set_base_pose};
+use mcplan_model::forward_kinematics;
+use mcplan_model::math::Vec3;
+use mcplan_robot::ContactKind;
+use nalgebra::Vector2;
+
+use super::{MotionPlanner, Posture, posture_task};
+use crate::PlanError;
+use crate::hold::{HeldContact, com_constraint, contact_bodies, support_polygon};
+
+impl MotionPlanner<'_> {
+    /// Re-poses `postures[1..]` so that their point supports roll without slipping. A
+    /// posture whose contacts the IK cannot all hold keeps its closest answer; validation
+    /// reports the slip.
+    pub(super) fn roll_supports(&mut self, postures: &mut [Posture]) -> Result<(), PlanError> {
+        let robot = self.robot;
+        let model = &robot.model;
+        let s = self.settings;
+        // How far the rolling has moved the base from the plan so far (seeds the next solve).
+        let mut base_shift = Vec3::zeros();
+        for k in 1..postures.len() {
+            let (before, rest) = postures.split_at_mut(k);
+            let prev = &before[k - 1];
+            let posture = &rest[0];
+            let kin =
+                forward_kinematics(model, &mut self.data, &prev.q).map_err(|e| PlanError::Invalid(e.to_string()))?;
+            let mut tasks = Vec::with_capacity(posture.supports.len() + 1);
+            let mut rolled: Vec<HeldContact> = Vec::with_capacity(posture.supports.len());
+            let mut any_rolling = false;
+            for c in &posture.supports {
+                let cp = robot.contact(c.contact);
+                let carried = cp.kind == ContactKind::Point && prev.supports.iter().any(|p| p.same_as(c, 5e-3));
+                if carried {
+                    let x = kin.world_from_frame(cp.frame);
+                    let normal = c.surface.normal();
+                    tasks.push(Task::hard(TaskKind::RollingContact {
+                        frame: cp.frame,
+                        centre: x.translation.vector,
+                        rotation: x.rotation,
+                        radius: cp.radius,
+                        normal,
+                    }));
+                    let point = x.translation.vector - cp.radius * normal;
+                    rolled.push(HeldContact { point, ..c.clone() });
+                    any_rolling = true;
+                } else {
+                    tasks.push(c.task(robot));
+                    rolled.push(c.clone());
+                }
+            }
+            if !any_rolling && base_shift.norm() == 0.0 {
+                continue;
+            }
+            let planned = posture.q.clone();
+            tasks.push(posture_task(model, &planned, 1.0));
+            tasks.push(Task::soft(
+                TaskKind::BasePosition {
+                    target: base_pose(model, &planned).translation.vector + base_shift,
+                    axes: Axes::XYZ,
+                },
+                1.0,
+            ));
+            // The CoM keeps the transitions' margin (or what the planned posture had, if less)
+            // in the supports of the segments on both sides of it (those held by this posture
+            // and the one before, and by this one and the next): where a foot lifts, the CoM
+            // must already be over what remains.
+            let next_supports = rest.get(1).map(|p| p.supports.clone());
+            let posture = &mut rest[0];
+            let com = forward_kinematics(model, &mut self.data, &planned)
+                .map_err(|e| PlanError::Invalid(e.to_string()))?
+                .com();
+            let com = Vector2::new(com.x, com.y);
+            let mut constraint: Option<mcplan_ik::ComPolygon> = None;
+            for neighbour in [Some(&prev.supports), next_supports.as_ref()].into_iter().flatten() {
+                let shared = |c: &HeldContact| neighbour.iter().any(|p| p.same_as(c, 5e-3));
+                let planned_polygon = support_polygon(
+                    robot,
+                    &posture
+                        .supports
+                        .iter()
+                        .filter(|c| shared(c))
+                        .cloned()
+                        .collect::<Vec<_>>(),
+                );
+                if planned_polygon.is_degenerate() {
+                    continue;
+                }
+                let planned_margin = planned_polygon.signed_margin(&com);
+                let margin = (planned_margin - 2e-4).min(s.com_margin).max(0.5 * s.com_margin);
+                let shared_rolled: Vec<HeldContact> = rolled
+                    .iter()
+                    .zip(&posture.supports)
+                    .filter(|(_, c)| shared(c))
+                    .map(|(r, _)| r.clone())
+                    .collect();
+                if let Some(half_planes) = com_constraint(&support_polygon(robot, &shared_rolled), margin) {
+                    match &mut constraint {
+                        Some(c) => {
+                            c.normals.extend(half_planes.normals);
+                            c.offsets.extend(half_planes.offsets);
+                        }
+                        None => constraint = Some(half_planes),
+                    }
+                }
+            }
+            let touching = contact_bodies(model, robot, &posture.supports);
+            let mut seed = planned.clone();
+            let mut pose = base_pose(model, &seed);
+            pose.translation.vector += base_shift;
+            set_base_pose(model, &mut seed, &pose);
+            let problem = self.problem(tasks, constraint, &touching, s.free_clearance, &seed);
+            let result = self.solve(&problem, &seed).map_err(PlanError::Unstable)?;
+            base_shift = base_pose(model, &result.q).translation.vector - base_pose(model, &planned).translation.vector;
+            posture.q = result.q;
+        }
+        Ok(())
+    }
+}
