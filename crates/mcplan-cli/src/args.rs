@@ -53,6 +53,11 @@ pub enum Command {
         /// Largest joint velocity of the trajectory (rad/s).
         #[arg(long, default_value_t = 0.05)]
         max_velocity: f64,
+        /// Re-pose the plan so that knees and elbows roll over their surfaces as their links
+        /// tilt, instead of turning about fixed centres (which slides them). Experimental:
+        /// thinner CoM margins where the second foot lifts; the slip check counts the rolling.
+        #[arg(long)]
+        rolling_supports: bool,
         /// Stop after planning: do not execute the motion in the simulator.
         #[arg(long)]
         no_simulate: bool,

@@ -165,3 +165,22 @@ fn the_default_climb_writes_its_plan_folder_and_honours_the_stopping_flags() {
     let scene = mcplan_scene::Scene::from_toml(&std::fs::read_to_string(out.join("scene.toml")).unwrap()).unwrap();
     assert_eq!(Some(scene), mcplan_scene::builtin("thesis_simulation"));
 }
+
+/// `--rolling-supports` reaches the motion stage: the knees and elbows roll (centimetres)
+/// and hardly slide, as the validation measures it.
+#[test]
+fn rolling_supports_flag_makes_the_supports_roll() {
+    let s = Sandbox::new();
+    let run = s.run(&[
+        "climb",
+        "--json",
+        "--no-simulate",
+        "--rolling-supports",
+        "--scene",
+        "experiment_031",
+    ]);
+    let summary: serde_json::Value = serde_json::from_str(run.ok()).unwrap();
+    let v = &summary["validation"];
+    assert!(v["max_contact_rolling"]["value"].as_f64().unwrap() > 0.02, "{v}");
+    assert!(v["max_contact_sliding"]["value"].as_f64().unwrap() < 2e-3, "{v}");
+}

@@ -97,6 +97,8 @@ pub struct Options<'a> {
     pub rate: f64,
     /// Velocity limit of the trajectory (rad/s).
     pub max_velocity: f64,
+    /// Point supports roll instead of sliding (`MotionSettings::rolling_supports`).
+    pub rolling_supports: bool,
     /// Execute the motion in the simulator.
     pub simulate: bool,
     /// JSON summary.
@@ -169,6 +171,7 @@ pub fn run(o: &Options) -> Result<String> {
     progress.set_message("transitions and collision-free motion");
     let motion_settings = MotionSettings {
         trajectory,
+        rolling_supports: o.rolling_supports,
         ..MotionSettings::default()
     };
     let plan = MotionPlanner::new(&robot, &scene, motion_settings)?.plan(&keyframes);

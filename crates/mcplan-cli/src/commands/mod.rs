@@ -76,11 +76,13 @@ pub fn run(cli: &Cli) -> Result<String> {
             out,
             rate,
             max_velocity,
+            rolling_supports,
             no_simulate,
             json,
         } => climb::run(&climb::Options {
             rate: *rate,
             max_velocity: *max_velocity,
+            rolling_supports: *rolling_supports,
             simulate: !*no_simulate,
             robot,
             scene,
