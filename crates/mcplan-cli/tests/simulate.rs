@@ -115,6 +115,12 @@ fn missing_or_malformed_plan_folders_are_one_line_errors() {
         .error_line()
         .to_string();
     assert!(line.contains("rate_hz"), "{line}");
+    let bad = s.write("bad_feedback.json", "{\"com_feedback_time\": -0.5}");
+    let line = s
+        .run(&["simulate", "--plan", "ok", "--settings", bad.to_str().unwrap()])
+        .error_line()
+        .to_string();
+    assert!(line.contains("com_feedback_time"), "{line}");
     let typo = s.write("typo_settings.json", "{\"gravity\": \"off\"}");
     let line = s
         .run(&["simulate", "--plan", "ok", "--settings", typo.to_str().unwrap()])

@@ -9,6 +9,7 @@ use mcplan_model::{BodyId, Data, JointId, Model, forward_kinematics};
 use mcplan_robot::Robot;
 use nalgebra::DVector;
 
+use crate::com_feedback::{ComFeedback, HeldSupport};
 use crate::engine::JointCommand;
 use crate::gravity::{GravityWorkspace, gravity_torques};
 use crate::{GravityCompensation, SimError, SimulationSettings};
@@ -40,6 +41,8 @@ pub struct ControllerLaws {
     laws: Vec<JointLaw>,
     integral_limit: f64,
     gravity: GravityCompensation,
+    /// Time constant of the CoM feedback (s; 0: off).
+    com_feedback_time: f64,
     /// Per body: its sole (a surface contact's frame and polygon) and the most distal
     /// self-positioning joint above it (the ankle), if it has both.
     soles: Vec<Option<Sole>>,
@@ -123,6 +126,7 @@ impl ControllerLaws {
             laws,
             integral_limit: g.integral_limit,
             gravity: settings.gravity_compensation,
+            com_feedback_time: settings.com_feedback_time,
             soles,
         })
     }
@@ -151,6 +155,9 @@ pub struct Controller {
     /// Per joint: the position it held when its release ended, and how far (0–1) its
     /// reference has returned from there to the plan.
     returning: Vec<(f64, f64)>,
+    /// The CoM feedback, when on.
+    com_feedback: Option<ComFeedback>,
+    passive: Vec<bool>,
 }
 
 /// What the controller sees at one tick.
@@ -167,6 +174,10 @@ pub struct ControlInput<'a> {
     pub released: &'a [bool],
     /// Contacts the engine detected at the last step (body, world point).
     pub contacts: &'a [(BodyId, Vec3)],
+    /// The planned CoM now (for the CoM feedback).
+    pub planned_com: &'a Vec3,
+    /// The planned supports now (for the CoM feedback).
+    pub supports: &'a [HeldSupport],
     /// Control period (s).
     pub dt: f64,
 }
@@ -174,6 +185,8 @@ pub struct ControlInput<'a> {
 impl Controller {
     /// A controller at rest (zero integrators).
     pub fn new(model: &Model, laws: ControllerLaws) -> Self {
+        let com_feedback = (laws.com_feedback_time > 0.0)
+            .then(|| ComFeedback::new(laws.com_feedback_time, model.nv(), model.joints.len()));
         Self {
             integral: vec![0.0; laws.laws.len()],
             laws,
@@ -182,6 +195,8 @@ impl Controller {
             feed_forward: vec![0.0; model.nv()],
             shared_contacts: Vec::new(),
             returning: vec![(0.0, 1.0); model.joints.len()],
+            com_feedback,
+            passive: vec![false; model.joints.len()],
         }
     }
 
@@ -219,9 +234,17 @@ impl Controller {
                 );
             }
         }
+        if let Some(feedback) = &mut self.com_feedback {
+            for (j, law) in self.laws.laws.iter().enumerate() {
+                self.passive[j] = law.self_positioning && input.released[j];
+            }
+            feedback.update(&kin, input.planned_com, input.supports, &self.passive, input.dt);
+        }
+        let offset = self.com_feedback.as_ref().map(|f| f.offset());
         let base_nv = model.base_nv();
         let base_nq = model.base_nq();
         for (j, law) in self.laws.laws.iter().enumerate() {
+            let planned = input.reference[j] + offset.map_or(0.0, |o| o[j]);
             let theta = input.q[base_nq + j];
             let gravity = self.feed_forward[base_nv + j];
             let (target, target_velocity, stiffness, integral) = if law.self_positioning && input.released[j] {
@@ -237,12 +260,9 @@ impl Controller {
                 let (reference, reference_velocity) = if *progress < 1.0 {
                     *progress = (*progress + input.dt / RETURN_TIME).min(1.0);
                     let h = *progress * *progress * (3.0 - 2.0 * *progress);
-                    (
-                        *from + (input.reference[j] - *from) * h,
-                        h * input.reference_velocity[j],
-                    )
+                    (*from + (planned - *from) * h, h * input.reference_velocity[j])
                 } else {
-                    (input.reference[j], input.reference_velocity[j])
+                    (planned, input.reference_velocity[j])
                 };
                 let e = reference - theta;
                 if law.integral_gain > 0.0 {

@@ -24,6 +24,7 @@
 //! backend (rapier3d-f64, multibody joints). The robot model is constant
 //! ([`mcplan_robot::Robot`]); the mutable state lives in the engine and the controller.
 
+pub mod com_feedback;
 mod contact_log;
 mod control;
 mod engine;

@@ -11,6 +11,7 @@ use mcplan_stability::SupportPolygon;
 use mcplan_trajectory::Motion;
 use nalgebra::{DVector, Vector2};
 
+use crate::com_feedback::HeldSupport;
 use crate::contact_log::{ContactLog, ContactNamer, contact_losses, contact_points, supported_at, unplanned_contacts};
 use crate::control::{ControlInput, Controller, ControllerLaws, JointMode};
 use crate::engine::{Engine, EngineContact, JointCommand};
@@ -175,6 +176,7 @@ fn run(
     let mut contacts: Vec<EngineContact> = Vec::new();
     let mut points: Vec<(BodyId, Vec3)> = Vec::new();
     let mut support_points: Vec<(BodyId, Vec3)> = Vec::new();
+    let mut held: Vec<HeldSupport> = Vec::new();
     let mut named: Vec<(usize, &str)> = Vec::new();
     let mut seen: Vec<(usize, &str)> = Vec::new();
     let mut stats = vec![JointStats::default(); nj];
@@ -214,6 +216,28 @@ fn run(
             // Touching only where the plan has no support: those carry it, as they must.
             support_points.extend_from_slice(&points);
         }
+        held.clear();
+        for (k, phases) in supports.iter().enumerate() {
+            if supported_at(phases, tr, motion.duration) {
+                let c = &robot.contacts[k];
+                held.push(HeldSupport {
+                    frame: c.frame,
+                    surface: c.kind != mcplan_robot::ContactKind::Point,
+                });
+            }
+        }
+        // The planned configuration's CoM: base from the plan, joints from the spline.
+        let planned_base = motion.base_at(tr);
+        let quat = mcplan_model::math::quat_from_xyzw(planned_base.quaternion_xyzw, 1e-3)
+            .unwrap_or_else(nalgebra::UnitQuaternion::identity);
+        let pose = mcplan_model::math::iso_from_quat(Vec3::from(planned_base.position), &quat);
+        mcplan_model::configuration::set_base_pose(model, &mut q_planned, &pose);
+        for (j, r) in reference.iter().enumerate() {
+            q_planned[model.q_index(JointId(j))] = *r;
+        }
+        let planned_com = mcplan_model::forward_kinematics(model, &mut plan_data, &q_planned)
+            .map(|k| k.com())
+            .map_err(|e| bad(e.to_string()))?;
         for (j, r) in released.iter_mut().enumerate() {
             // The planned supports run on while the last posture is held.
             *r = t >= release_time && below[j].iter().any(|p| p[0] <= tr && tr <= p[1]);
@@ -225,6 +249,8 @@ fn run(
             reference_velocity: &reference_velocity,
             released: &released,
             contacts: &support_points,
+            planned_com: &planned_com,
+            supports: &held,
             dt,
         };
         let com = controller.command(model, &input, &mut commands)?;
@@ -257,17 +283,6 @@ fn run(
             series
                 .base_position_error
                 .push((Vec3::new(q[0], q[1], q[2]) - Vec3::from(planned.position)).norm());
-            // The planned configuration's CoM: base from the plan, joints from the spline.
-            let quat = mcplan_model::math::quat_from_xyzw(planned.quaternion_xyzw, 1e-3)
-                .unwrap_or_else(nalgebra::UnitQuaternion::identity);
-            let pose = mcplan_model::math::iso_from_quat(Vec3::from(planned.position), &quat);
-            mcplan_model::configuration::set_base_pose(model, &mut q_planned, &pose);
-            for (j, r) in reference.iter().enumerate() {
-                q_planned[model.q_index(JointId(j))] = *r;
-            }
-            let planned_com = mcplan_model::forward_kinematics(model, &mut plan_data, &q_planned)
-                .map(|k| k.com())
-                .unwrap_or(com);
             series.com_error.push((planned_com - com).xy().norm());
             series.planned_com_margin.push(com_margin(&points, &planned_com));
         }

@@ -203,6 +203,10 @@ pub struct SimulationSettings {
     pub solver_iterations: usize,
     /// Disturbances.
     pub pushes: Vec<Push>,
+    /// Time constant (s) of the CoM feedback through the supports ([`crate::com_feedback`]),
+    /// an outer loop beyond the thesis's joint control that offsets the joint references so
+    /// the CoM stays over its planned place; 0 turns it off (the thesis controllers alone).
+    pub com_feedback_time: f64,
 }
 
 impl Default for SimulationSettings {
@@ -225,6 +229,7 @@ impl Default for SimulationSettings {
             substeps: 1,
             solver_iterations: 4,
             pushes: Vec::new(),
+            com_feedback_time: 0.0,
         }
     }
 }
@@ -264,6 +269,7 @@ impl SimulationSettings {
             ("gains.elbows.stiffness", g.elbows.stiffness),
             ("gains.elbows.damping", g.elbows.damping),
             ("gains.integral_limit", g.integral_limit),
+            ("com_feedback_time", self.com_feedback_time),
         ];
         for (what, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {

@@ -60,6 +60,8 @@ fn commands(robot: &Robot, q: &DVector<f64>, released: bool, contacts: &[(BodyId
         reference_velocity: &zeros,
         released: &released,
         contacts,
+        planned_com: &Vec3::zeros(),
+        supports: &[],
         dt: 1e-3,
     };
     let mut out = vec![JointCommand::default(); nj];
@@ -241,6 +243,8 @@ fn ankle_target_returns_from_the_held_angle_to_the_plan_over_one_second() {
             reference_velocity: &zeros,
             released: &released,
             contacts: &contacts,
+            planned_com: &Vec3::zeros(),
+            supports: &[],
             dt,
         };
         controller.command(model, &input, out).unwrap();

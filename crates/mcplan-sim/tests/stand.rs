@@ -238,3 +238,45 @@ fn leaning_forward_and_back_leaves_the_feet_where_they_were() {
     assert!(dx.abs() < 1.5e-3 && dy.abs() < 1.5e-3, "({dx}, {dy})");
     assert!(r.contact_losses.is_empty(), "{:?}", r.contact_losses);
 }
+
+/// A steady 20 N push on the torso, standing: the joint controllers give way (the impedance
+/// knees have no integral term), and the CoM settles off its planned place; the CoM feedback
+/// through the supports brings it back, to a fraction of the error, with both feet down.
+#[test]
+fn com_feedback_holds_the_com_against_a_steady_push() {
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let motion = common::hold_home(&robot, 6.0);
+    let run = |feedback: f64| {
+        let settings = SimulationSettings {
+            settle_time: 0.0,
+            com_feedback_time: feedback,
+            pushes: vec![Push {
+                link: "DWYTorso".into(),
+                force: [20.0, 0.0, 0.0],
+                start: 1.0,
+                duration: 5.0,
+            }],
+            ..Default::default()
+        };
+        let r = simulate(&robot, &flat(), &motion, &settings).unwrap();
+        assert!(r.fell.is_none() && r.contact_losses.is_empty(), "{}", r.summary());
+        // The CoM error over the last second of the push.
+        let last: Vec<f64> = r
+            .series
+            .time
+            .iter()
+            .zip(&r.series.com_error)
+            .filter(|(t, _)| **t > 5.0)
+            .map(|(_, e)| *e)
+            .collect();
+        last.iter().fold(0.0, |m: f64, e| m.max(*e))
+    };
+    let (without, with) = (run(0.0), run(0.5));
+    eprintln!(
+        "CoM error under the push: {:.2} mm without feedback, {:.2} mm with",
+        without * 1e3,
+        with * 1e3
+    );
+    assert!(without > 2e-3, "the push moves the CoM: {without}");
+    assert!(with < 0.25 * without, "{with} vs {without}");
+}
