@@ -4,9 +4,9 @@
 //! The transitions hold a point contact's sphere centre where it landed while its link tilts
 //! (the shank as the hips move over a knee, the forearm as the shoulders move over an elbow).
 //! A sphere that turns about a fixed centre slides on its surface; one that does not slide
-//! rolls, its centre moving by `r (Δθ × n)`. Executed in physics, friction makes it roll and
-//! the rest of the body follows: on the thesis climb the knees and elbows would roll 12–40 mm
-//! and the simulated base drifted 2 cm over the knee-up. This pass walks the postures in order
+//! rolls, its centre moving by `r (Δθ × n)`; on the thesis climb the knees and elbows would
+//! roll 12–40 mm, and the support polygon moves with them. (The simulated base's 1.3 cm drift
+//! over the knee-up is not this: it stays when the plan rolls.) This pass walks the postures in order
 //! and solves each again, the point contacts it shares with the posture before rolling on from
 //! where that one left them (`TaskKind::RollingContact`), a new contact held where it lands, a
 //! surface contact (a sole) held by its pose, and the posture itself as the soft reference.
