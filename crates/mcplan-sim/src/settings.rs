@@ -206,6 +206,9 @@ pub struct SimulationSettings {
     /// Time constant (s) of the CoM feedback through the supports ([`crate::com_feedback`]),
     /// an outer loop beyond the thesis's joint control that offsets the joint references so
     /// the CoM stays over its planned place; 0 turns it off (the thesis controllers alone).
+    /// Off by default: at 0.5 s on the thesis climb it holds the CoM within 0.4 mm of the plan
+    /// (1 cm without), but the base tilts to do it and the right forearm then lands late (a
+    /// support lost for 72 s), and the forearm lost at the second foot's lift is lost still.
     pub com_feedback_time: f64,
 }
 
