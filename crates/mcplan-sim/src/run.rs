@@ -177,6 +177,8 @@ fn run(
     let mut points: Vec<(BodyId, Vec3)> = Vec::new();
     let mut support_points: Vec<(BodyId, Vec3)> = Vec::new();
     let mut held: Vec<HeldSupport> = Vec::new();
+    let feedback = settings.com_feedback_time > 0.0;
+    let mut planned_com = Vec3::zeros();
     let mut named: Vec<(usize, &str)> = Vec::new();
     let mut seen: Vec<(usize, &str)> = Vec::new();
     let mut stats = vec![JointStats::default(); nj];
@@ -216,28 +218,34 @@ fn run(
             // Touching only where the plan has no support: those carry it, as they must.
             support_points.extend_from_slice(&points);
         }
-        held.clear();
-        for (k, phases) in supports.iter().enumerate() {
-            if supported_at(phases, tr, motion.duration) {
-                let c = &robot.contacts[k];
-                held.push(HeldSupport {
-                    frame: c.frame,
-                    surface: c.kind != mcplan_robot::ContactKind::Point,
-                });
+        // The CoM feedback needs the planned supports and CoM at every tick; the plot needs
+        // the planned CoM at its own rate.
+        let planned = motion.base_at(tr);
+        let plot_tick = k % plot_every == 0;
+        if feedback {
+            held.clear();
+            for (c, phases) in robot.contacts.iter().zip(&supports) {
+                if supported_at(phases, tr, motion.duration) {
+                    held.push(HeldSupport {
+                        frame: c.frame,
+                        surface: c.kind != mcplan_robot::ContactKind::Point,
+                    });
+                }
             }
         }
-        // The planned configuration's CoM: base from the plan, joints from the spline.
-        let planned_base = motion.base_at(tr);
-        let quat = mcplan_model::math::quat_from_xyzw(planned_base.quaternion_xyzw, 1e-3)
-            .unwrap_or_else(nalgebra::UnitQuaternion::identity);
-        let pose = mcplan_model::math::iso_from_quat(Vec3::from(planned_base.position), &quat);
-        mcplan_model::configuration::set_base_pose(model, &mut q_planned, &pose);
-        for (j, r) in reference.iter().enumerate() {
-            q_planned[model.q_index(JointId(j))] = *r;
+        if feedback || plot_tick {
+            // The planned configuration's CoM: base from the plan, joints from the spline.
+            let quat = mcplan_model::math::quat_from_xyzw(planned.quaternion_xyzw, 1e-3)
+                .unwrap_or_else(nalgebra::UnitQuaternion::identity);
+            let pose = mcplan_model::math::iso_from_quat(Vec3::from(planned.position), &quat);
+            mcplan_model::configuration::set_base_pose(model, &mut q_planned, &pose);
+            for (j, r) in reference.iter().enumerate() {
+                q_planned[model.q_index(JointId(j))] = *r;
+            }
+            planned_com = mcplan_model::forward_kinematics(model, &mut plan_data, &q_planned)
+                .map(|k| k.com())
+                .map_err(|e| bad(e.to_string()))?;
         }
-        let planned_com = mcplan_model::forward_kinematics(model, &mut plan_data, &q_planned)
-            .map(|k| k.com())
-            .map_err(|e| bad(e.to_string()))?;
         for (j, r) in released.iter_mut().enumerate() {
             // The planned supports run on while the last posture is held.
             *r = t >= release_time && below[j].iter().any(|p| p[0] <= tr && tr <= p[1]);
@@ -272,10 +280,9 @@ fn run(
             }
         }
         let base_height = q[2] - ground;
-        let planned = motion.base_at(tr);
         let tilt = tilt_from(&q, &planned.quaternion_xyzw);
         let drop = planned.position[2] - q[2];
-        if k % plot_every == 0 {
+        if plot_tick {
             series.time.push(t);
             series.base_height.push(base_height);
             series.com_margin.push(com_margin(&points, &com));

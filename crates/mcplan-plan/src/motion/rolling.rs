@@ -20,7 +20,7 @@ use nalgebra::Vector2;
 
 use super::{MotionPlanner, Posture, posture_task};
 use crate::PlanError;
-use crate::hold::{HeldContact, com_constraint, contact_bodies, support_polygon};
+use crate::hold::{HeldContact, com_constraint, contact_bodies, support_polygon, touch_point};
 
 impl MotionPlanner<'_> {
     /// Re-poses `postures[1..]` so that their point supports roll without slipping. A
@@ -33,12 +33,10 @@ impl MotionPlanner<'_> {
         // How far the rolling has moved the base from the plan so far (seeds the next solve).
         let mut base_shift = Vec3::zeros();
         for k in 1..postures.len() {
-            let (before, rest) = postures.split_at_mut(k);
-            let prev = &before[k - 1];
-            let posture = &rest[0];
+            let (prev, posture, next) = (&postures[k - 1], &postures[k], postures.get(k + 1));
             let kin =
                 forward_kinematics(model, &mut self.data, &prev.q).map_err(|e| PlanError::Invalid(e.to_string()))?;
-            let mut tasks = Vec::with_capacity(posture.supports.len() + 1);
+            let mut tasks = Vec::with_capacity(posture.supports.len() + 2);
             let mut rolled: Vec<HeldContact> = Vec::with_capacity(posture.supports.len());
             let mut any_rolling = false;
             for c in &posture.supports {
@@ -46,15 +44,14 @@ impl MotionPlanner<'_> {
                 let carried = cp.kind == ContactKind::Point && prev.supports.iter().any(|p| p.same_as(c, 5e-3));
                 if carried {
                     let x = kin.world_from_frame(cp.frame);
-                    let normal = c.surface.normal();
                     tasks.push(Task::hard(TaskKind::RollingContact {
                         frame: cp.frame,
                         centre: x.translation.vector,
                         rotation: x.rotation,
                         radius: cp.radius,
-                        normal,
+                        normal: c.surface.normal(),
                     }));
-                    let point = x.translation.vector - cp.radius * normal;
+                    let point = touch_point(robot, &kin, c.contact, &c.surface);
                     rolled.push(HeldContact { point, ..c.clone() });
                     any_rolling = true;
                 } else {
@@ -65,11 +62,11 @@ impl MotionPlanner<'_> {
             if !any_rolling && base_shift.norm() == 0.0 {
                 continue;
             }
-            let planned = posture.q.clone();
-            tasks.push(posture_task(model, &planned, 1.0));
+            let planned = &posture.q;
+            tasks.push(posture_task(model, planned, 1.0));
             tasks.push(Task::soft(
                 TaskKind::BasePosition {
-                    target: base_pose(model, &planned).translation.vector + base_shift,
+                    target: base_pose(model, planned).translation.vector + base_shift,
                     axes: Axes::XYZ,
                 },
                 1.0,
@@ -78,36 +75,24 @@ impl MotionPlanner<'_> {
             // in the supports of the segments on both sides of it (those held by this posture
             // and the one before, and by this one and the next): where a foot lifts, the CoM
             // must already be over what remains.
-            let next_supports = rest.get(1).map(|p| p.supports.clone());
-            let posture = &mut rest[0];
-            let com = forward_kinematics(model, &mut self.data, &planned)
+            let com = forward_kinematics(model, &mut self.data, planned)
                 .map_err(|e| PlanError::Invalid(e.to_string()))?
                 .com();
             let com = Vector2::new(com.x, com.y);
             let mut constraint: Option<mcplan_ik::ComPolygon> = None;
-            for neighbour in [Some(&prev.supports), next_supports.as_ref()].into_iter().flatten() {
-                let shared = |c: &HeldContact| neighbour.iter().any(|p| p.same_as(c, 5e-3));
-                let planned_polygon = support_polygon(
-                    robot,
-                    &posture
-                        .supports
-                        .iter()
-                        .filter(|c| shared(c))
-                        .cloned()
-                        .collect::<Vec<_>>(),
-                );
+            for neighbour in [Some(prev), next].into_iter().flatten() {
+                let shared: Vec<usize> = (0..posture.supports.len())
+                    .filter(|&i| neighbour.supports.iter().any(|p| p.same_as(&posture.supports[i], 5e-3)))
+                    .collect();
+                let pick = |from: &[HeldContact]| shared.iter().map(|&i| from[i].clone()).collect::<Vec<_>>();
+                let planned_polygon = support_polygon(robot, &pick(&posture.supports));
                 if planned_polygon.is_degenerate() {
                     continue;
                 }
-                let planned_margin = planned_polygon.signed_margin(&com);
-                let margin = (planned_margin - 2e-4).min(s.com_margin).max(0.5 * s.com_margin);
-                let shared_rolled: Vec<HeldContact> = rolled
-                    .iter()
-                    .zip(&posture.supports)
-                    .filter(|(_, c)| shared(c))
-                    .map(|(r, _)| r.clone())
-                    .collect();
-                if let Some(half_planes) = com_constraint(&support_polygon(robot, &shared_rolled), margin) {
+                let margin = (planned_polygon.signed_margin(&com) - 2e-4)
+                    .min(s.com_margin)
+                    .max(0.5 * s.com_margin);
+                if let Some(half_planes) = com_constraint(&support_polygon(robot, &pick(&rolled)), margin) {
                     match &mut constraint {
                         Some(c) => {
                             c.normals.extend(half_planes.normals);
@@ -124,8 +109,8 @@ impl MotionPlanner<'_> {
             set_base_pose(model, &mut seed, &pose);
             let problem = self.problem(tasks, constraint, &touching, s.free_clearance, &seed);
             let result = self.solve(&problem, &seed).map_err(PlanError::Unstable)?;
-            base_shift = base_pose(model, &result.q).translation.vector - base_pose(model, &planned).translation.vector;
-            posture.q = result.q;
+            base_shift = base_pose(model, &result.q).translation.vector - base_pose(model, planned).translation.vector;
+            postures[k].q = result.q;
         }
         Ok(())
     }
