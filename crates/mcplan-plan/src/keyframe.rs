@@ -574,6 +574,9 @@ pub const KEPT_DISTANCE: f64 = 0.02;
 /// Touching contacts may overlap obstacles by this much (m) before it counts as penetration.
 pub const PENETRATION_TOLERANCE: f64 = 3e-3;
 
+/// Free links may overlap obstacles, and links each other, by this much (m).
+pub const FREE_PENETRATION_TOLERANCE: f64 = 1e-3;
+
 /// Evaluates `Ls` and its thesis gradient at contact positions `x` by one warm-started IK solve.
 pub(crate) struct Evaluator<'p, 'a> {
     planner: &'p mut KeyFramePlanner<'a>,

@@ -43,7 +43,7 @@ use crate::hold::{
     HeldContact, SELF_CLEARANCE, clearance_rows, com_constraint, contact_bodies, self_clearance_rows,
     self_collision_pairs, support_polygon, touch_point,
 };
-use crate::keyframe::{KeyFrame, KeyFrames, supported_mass};
+use crate::keyframe::{FREE_PENETRATION_TOLERANCE, KeyFrame, KeyFrames, PENETRATION_TOLERANCE, supported_mass};
 
 /// Parameters of the transition, motion and trajectory stages (defaults: the thesis's where
 /// it gives them).
@@ -679,11 +679,20 @@ impl<'a> MotionPlanner<'a> {
                         result = r;
                     }
                 }
-                if !last && rounds > 0 && !held(&result.residuals[..checked], s.hold_tolerance) {
+                // A posture with a link pressed into the box is not kept, even with the
+                // supports held.
+                let clear = self.clear(&result.q, &touching)?;
+                if !last && rounds > 0 && !(clear && held(&result.residuals[..checked], s.hold_tolerance)) {
                     // The offset path asks too much of the supports: back to the last one held.
                     shift -= last_offset;
                     rounds = s.arc.max_offset_rounds;
                     continue;
+                }
+                if !clear {
+                    failure = Some(format!(
+                        "a link cannot be kept out of the obstacles along the arc (phase {phase:.2})"
+                    ));
+                    break;
                 }
                 if !held(&result.residuals[..checked], s.hold_tolerance) {
                     failure = Some(if last {
@@ -1129,6 +1138,34 @@ impl<'a> MotionPlanner<'a> {
 
     /// Distance and normal (from the obstacle towards the robot) of the moving chain's
     /// closest approach to an obstacle, within 0.1 m.
+    /// Whether `q` keeps every link out of the obstacles to half of what validation tolerates:
+    /// the IK can stop at its iteration limit with a link pressed into the box. (Mirror chains
+    /// are left to validation, which confirms a capsule overlap on the mesh hulls.)
+    fn clear(&mut self, q: &DVector<f64>, touching: &[BodyId]) -> Result<bool, MoveError> {
+        let kin = forward_kinematics(&self.robot.model, &mut self.data, q).map_err(|e| e.to_string())?;
+        let deeper = |p: Result<Option<mcplan_geometry::Proximity>, _>, allowed: f64| match p {
+            Ok(Some(p)) => -p.distance > allowed,
+            Ok(None) => false,
+            // Too deep for parry's EPA to measure.
+            Err(_) => true,
+        };
+        for (k, shape) in self.collisions.robot_shapes().iter().enumerate() {
+            let allowed = if touching.contains(&shape.body) {
+                0.5 * PENETRATION_TOLERANCE
+            } else {
+                0.5 * FREE_PENETRATION_TOLERANCE
+            };
+            for o in 0..self.collisions.obstacles().len() {
+                let a = ShapeRef::Robot(mcplan_geometry::RobotShapeId(k));
+                let b = ShapeRef::Obstacle(ObstacleId(o));
+                if deeper(proximity(&self.collisions, &kin, a, b, 0.0), allowed) {
+                    return Ok(false);
+                }
+            }
+        }
+        Ok(true)
+    }
+
     fn closest_obstacle(&mut self, q: &DVector<f64>, moving: &[BodyId]) -> Result<Option<(f64, Vec3)>, MoveError> {
         let kin = forward_kinematics(&self.robot.model, &mut self.data, q).map_err(|e| e.to_string())?;
         let mut best: Option<(f64, Vec3)> = None;

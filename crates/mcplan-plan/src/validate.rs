@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::PlanError;
 use crate::hold::touch_point;
-use crate::keyframe::{PENETRATION_TOLERANCE, touch_points};
+use crate::keyframe::{FREE_PENETRATION_TOLERANCE, PENETRATION_TOLERANCE, touch_points};
 
 /// Links farther than this from an obstacle are not measured (m); closer ones give the
 /// clearance.
@@ -49,7 +49,7 @@ impl Default for ValidationSettings {
             max_velocity: 0.05,
             max_contact_slip: 5e-3,
             contact_penetration: PENETRATION_TOLERANCE,
-            penetration: 1e-3,
+            penetration: FREE_PENETRATION_TOLERANCE,
         }
     }
 }

@@ -18,9 +18,13 @@ fn plan(scene_name: &str) -> (MotionPlan, ValidationReport) {
 }
 
 fn plan_with(scene_name: &str, settings: MotionSettings) -> (MotionPlan, ValidationReport) {
+    plan_demo(DEMO, scene_name, settings)
+}
+
+fn plan_demo(demo: &str, scene_name: &str, settings: MotionSettings) -> (MotionPlan, ValidationReport) {
     let robot = mcplan_robot::builtin("coman").unwrap();
     let scene = mcplan_scene::builtin(scene_name).unwrap();
-    let seq = retarget(&ContactSequence::from_toml(DEMO).unwrap(), &robot, &scene).unwrap();
+    let seq = retarget(&ContactSequence::from_toml(demo).unwrap(), &robot, &scene).unwrap();
     let keyframes = KeyFramePlanner::new(&robot, &scene, KeyFrameSettings::default())
         .unwrap()
         .plan(&seq)
@@ -144,6 +148,43 @@ fn the_thesis_climb_validates_at_every_sample_at_three_heights() {
             !last.is_empty() && last.iter().all(|p| p.surface.starts_with("box")),
             "{name}: {last:?}"
         );
+    }
+}
+
+/// The shipped demonstration with the forearms further back and wider and the first knee by
+/// the box's edge (COMAN scale: elbows at (0.50, ±0.20) m, hands at (0.68, ±0.14) m, left knee
+/// at (0.27, 0.03) m).
+fn wide_forearms() -> String {
+    DEMO.replace("position = [0.6545, 0.1455, 0.5]", "position = [0.4909, 0.0545, 0.5]")
+        .replace("position = [0.6545, -0.1455, 0.5]", "position = [0.6182, -0.1455, 0.5]")
+        .replace("position = [0.8, 0.1455, 0.5]", "position = [0.6182, 0.0545, 0.5]")
+        .replace("position = [1.2727, 0.2727, 0.5]", "position = [0.9091, 0.3636, 0.5]")
+        .replace("position = [1.2727, -0.2727, 0.5]", "position = [0.9091, -0.3636, 0.5]")
+        .replace("position = [1.5273, 0.2727, 0.5]", "position = [1.2364, 0.2545, 0.5]")
+        .replace("position = [1.5273, -0.2727, 0.5]", "position = [1.2364, -0.2545, 0.5]")
+}
+
+/// With the first knee 4 cm from the box's edge at 0.25 m, the IK stops at its iteration limit
+/// on some control points of the second knee's arc with the first shank pressed 6.6 mm into
+/// the box edge; such a posture is not kept (the control point is split instead), and the
+/// plan validates. The wider support also lets the CoM reach the ellipse at every transition
+/// posture (the shipped demonstration's second-foot lift does not: its CoM stops 5 mm inside).
+#[test]
+fn a_shank_by_the_box_edge_is_kept_out_of_it_and_a_wide_support_holds_the_com_in_the_ellipse() {
+    let demo = wide_forearms();
+    assert_ne!(demo, DEMO);
+    let (plan, r) = plan_demo(&demo, "experiment_025", MotionSettings::default());
+    let s = ValidationSettings::default();
+    assert!(
+        r.max_contact_penetration.value <= s.contact_penetration,
+        "{:?}",
+        r.max_contact_penetration
+    );
+    assert!(r.passed, "{:?}", r.failures);
+    for m in plan.transitions.iter().flat_map(|t| &t.moves) {
+        assert!(m.com_in_ellipse, "{m:?}");
+        let e = m.ellipse.as_ref().unwrap();
+        assert!(m.com_focal_sum.is_some_and(|d| d <= e.string_length + 1e-9), "{m:?}");
     }
 }
 
