@@ -1,6 +1,7 @@
 //! `mcplan climb` end to end, simulation included, at the thesis's three box heights: the
 //! executed climb (rapier, the thesis controllers at 1 kHz) must end on the box, not fallen,
-//! with every planned support held through the hand and forearm phases.
+//! with every planned support held through the hand and forearm phases and the later ones
+//! brought back when they lift.
 
 mod util;
 
@@ -24,8 +25,9 @@ fn check(scene_name: &str) {
     assert!(r.success, "{scene_name}: {}", r.outcome);
     assert!(r.fell.is_none(), "{scene_name}: {:?}", r.fell);
     // Every planned support holds up to the first knee's landing. (Later, lifting the second
-    // foot with the CoM 5 mm inside the support of forearms and knee, the robot rolls onto
-    // its right side and a forearm lifts: the plan's CoM cannot reach the ellipse there.)
+    // foot with the CoM 5 mm inside the support of forearms and knee, the robot rocks onto
+    // its right side and a forearm lifts for moments: the plan's CoM cannot reach the ellipse
+    // there.)
     let knee = motion
         .contact_phases
         .iter()
@@ -42,6 +44,13 @@ fn check(scene_name: &str) {
     assert!(
         early.is_empty(),
         "{scene_name}: supports lost before {knee:.1} s: {early:?}"
+    );
+    // Contact seeking brings lifted supports back: 4-13 s lost in all (35-167 s without).
+    let lost: f64 = r.contact_losses.iter().map(|l| l.end - l.start).sum();
+    assert!(
+        lost < 20.0,
+        "{scene_name}: supports lost for {lost:.1} s: {:?}",
+        r.contact_losses
     );
 }
 

@@ -121,6 +121,21 @@ fn missing_or_malformed_plan_folders_are_one_line_errors() {
         .error_line()
         .to_string();
     assert!(line.contains("com_feedback_time"), "{line}");
+    let bad = s.write("bad_seeking.json", "{\"contact_seeking_speed\": \"fast\"}");
+    let line = s
+        .run(&["simulate", "--plan", "ok", "--settings", bad.to_str().unwrap()])
+        .error_line()
+        .to_string();
+    assert!(
+        line.contains("contact_seeking_speed") || line.contains("settings"),
+        "{line}"
+    );
+    let bad = s.write("negative_seeking.json", "{\"contact_seeking_speed\": -0.01}");
+    let line = s
+        .run(&["simulate", "--plan", "ok", "--settings", bad.to_str().unwrap()])
+        .error_line()
+        .to_string();
+    assert!(line.contains("contact_seeking_speed"), "{line}");
     let typo = s.write("typo_settings.json", "{\"gravity\": \"off\"}");
     let line = s
         .run(&["simulate", "--plan", "ok", "--settings", typo.to_str().unwrap()])

@@ -10,6 +10,7 @@ use mcplan_robot::Robot;
 use nalgebra::DVector;
 
 use crate::com_feedback::{ComFeedback, HeldSupport};
+use crate::contact_seeking::{ContactSeeking, SeekSupport};
 use crate::engine::JointCommand;
 use crate::gravity::{GravityWorkspace, gravity_torques};
 use crate::{GravityCompensation, SimError, SimulationSettings};
@@ -43,6 +44,8 @@ pub struct ControllerLaws {
     gravity: GravityCompensation,
     /// Time constant of the CoM feedback (s; 0: off).
     com_feedback_time: f64,
+    /// Speed of the contact seeking (m/s; 0: off).
+    contact_seeking_speed: f64,
     /// Per body: its sole (a surface contact's frame and polygon) and the most distal
     /// self-positioning joint above it (the ankle), if it has both.
     soles: Vec<Option<Sole>>,
@@ -127,6 +130,7 @@ impl ControllerLaws {
             integral_limit: g.integral_limit,
             gravity: settings.gravity_compensation,
             com_feedback_time: settings.com_feedback_time,
+            contact_seeking_speed: settings.contact_seeking_speed,
             soles,
         })
     }
@@ -157,6 +161,10 @@ pub struct Controller {
     returning: Vec<(f64, f64)>,
     /// The CoM feedback, when on.
     com_feedback: Option<ComFeedback>,
+    /// The contact seeking, when on.
+    contact_seeking: Option<ContactSeeking>,
+    /// The outer loops' offsets of the joint references, summed (rad).
+    offsets: Vec<f64>,
     passive: Vec<bool>,
 }
 
@@ -178,6 +186,8 @@ pub struct ControlInput<'a> {
     pub planned_com: &'a Vec3,
     /// The planned supports now (for the CoM feedback).
     pub supports: &'a [HeldSupport],
+    /// The planned supports now and whether they touch (for the contact seeking).
+    pub seeking: &'a [SeekSupport],
     /// Control period (s).
     pub dt: f64,
 }
@@ -187,7 +197,11 @@ impl Controller {
     pub fn new(model: &Model, laws: ControllerLaws) -> Self {
         let com_feedback = (laws.com_feedback_time > 0.0)
             .then(|| ComFeedback::new(laws.com_feedback_time, model.nv(), model.joints.len()));
+        let contact_seeking = (laws.contact_seeking_speed > 0.0)
+            .then(|| ContactSeeking::new(laws.contact_seeking_speed, model.nv(), model.joints.len()));
         Self {
+            contact_seeking,
+            offsets: vec![0.0; model.joints.len()],
             integral: vec![0.0; laws.laws.len()],
             laws,
             data: Data::new(model),
@@ -234,17 +248,25 @@ impl Controller {
                 );
             }
         }
-        if let Some(feedback) = &mut self.com_feedback {
-            for (j, law) in self.laws.laws.iter().enumerate() {
-                self.passive[j] = law.self_positioning && input.released[j];
-            }
-            feedback.update(&kin, input.planned_com, input.supports, &self.passive, input.dt);
+        for (j, law) in self.laws.laws.iter().enumerate() {
+            self.passive[j] = law.self_positioning && input.released[j];
         }
-        let offset = self.com_feedback.as_ref().map(|f| f.offset());
+        self.offsets.fill(0.0);
+        if let Some(feedback) = &mut self.com_feedback {
+            feedback.update(&kin, input.planned_com, input.supports, &self.passive, input.dt);
+            self.offsets
+                .iter_mut()
+                .zip(feedback.offset())
+                .for_each(|(o, f)| *o += f);
+        }
+        if let Some(seeking) = &mut self.contact_seeking {
+            seeking.update(&kin, input.seeking, &self.passive, input.dt);
+            self.offsets.iter_mut().zip(seeking.offset()).for_each(|(o, f)| *o += f);
+        }
         let base_nv = model.base_nv();
         let base_nq = model.base_nq();
         for (j, law) in self.laws.laws.iter().enumerate() {
-            let planned = input.reference[j] + offset.map_or(0.0, |o| o[j]);
+            let planned = input.reference[j] + self.offsets[j];
             let theta = input.q[base_nq + j];
             let gravity = self.feed_forward[base_nv + j];
             let (target, target_velocity, stiffness, integral) = if law.self_positioning && input.released[j] {

@@ -26,6 +26,7 @@
 
 pub mod com_feedback;
 mod contact_log;
+pub mod contact_seeking;
 mod control;
 mod engine;
 mod error;

@@ -13,6 +13,7 @@ use nalgebra::{DVector, Vector2};
 
 use crate::com_feedback::HeldSupport;
 use crate::contact_log::{ContactLog, ContactNamer, contact_losses, contact_points, supported_at, unplanned_contacts};
+use crate::contact_seeking::SeekSupport;
 use crate::control::{ControlInput, Controller, ControllerLaws, JointMode};
 use crate::engine::{Engine, EngineContact, JointCommand};
 use crate::report::{Fall, JointTorque, JointTracking, SimulationReport, TimeSeries};
@@ -177,6 +178,8 @@ fn run(
     let mut points: Vec<(BodyId, Vec3)> = Vec::new();
     let mut support_points: Vec<(BodyId, Vec3)> = Vec::new();
     let mut held: Vec<HeldSupport> = Vec::new();
+    let mut seeking: Vec<SeekSupport> = Vec::new();
+    let seek = settings.contact_seeking_speed > 0.0;
     let feedback = settings.com_feedback_time > 0.0;
     let mut planned_com = Vec3::zeros();
     let mut named: Vec<(usize, &str)> = Vec::new();
@@ -250,6 +253,22 @@ fn run(
             // The planned supports run on while the last posture is held.
             *r = t >= release_time && below[j].iter().any(|p| p[0] <= tr && tr <= p[1]);
         }
+        if seek {
+            // Supports are on horizontal tops (ground, box tops): the inward normal is −z.
+            seeking.clear();
+            for (k, phases) in supports.iter().enumerate() {
+                if supported_at(phases, tr, motion.duration) {
+                    let touching = named.iter().any(|&(c, _)| {
+                        c == k || (c < robot.contacts.len() && crate::contact_log::sole_of(robot, c) == Some(k))
+                    });
+                    seeking.push(SeekSupport {
+                        frame: robot.contacts[k].frame,
+                        normal: Vec3::z(),
+                        touching,
+                    });
+                }
+            }
+        }
         let input = ControlInput {
             q: &q,
             joint_velocity: &qd,
@@ -259,6 +278,7 @@ fn run(
             contacts: &support_points,
             planned_com: &planned_com,
             supports: &held,
+            seeking: &seeking,
             dt,
         };
         let com = controller.command(model, &input, &mut commands)?;

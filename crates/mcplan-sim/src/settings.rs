@@ -210,6 +210,13 @@ pub struct SimulationSettings {
     /// (1 cm without), but the base tilts to do it and the right forearm then lands late (a
     /// support lost for 72 s), and the forearm lost at the second foot's lift is lost still.
     pub com_feedback_time: f64,
+    /// Speed (m/s) at which a planned support that is not touching its surface is moved
+    /// towards it ([`crate::contact_seeking`]), an outer loop beyond the thesis's joint
+    /// control; 0 turns it off (the thesis controllers alone). On by default at 1 cm/s: on
+    /// the thesis climb it cuts the time planned supports are lost from 35 / 95 / 167 s to
+    /// 4.1 / 5.9 / 12.3 s at 0.25 / 0.275 / 0.31 m (every climb still ends on the box). Not
+    /// together with `com_feedback_time`: the two loops fight, and the climb falls.
+    pub contact_seeking_speed: f64,
 }
 
 impl Default for SimulationSettings {
@@ -233,6 +240,7 @@ impl Default for SimulationSettings {
             solver_iterations: 4,
             pushes: Vec::new(),
             com_feedback_time: 0.0,
+            contact_seeking_speed: 0.01,
         }
     }
 }
@@ -273,6 +281,7 @@ impl SimulationSettings {
             ("gains.elbows.damping", g.elbows.damping),
             ("gains.integral_limit", g.integral_limit),
             ("com_feedback_time", self.com_feedback_time),
+            ("contact_seeking_speed", self.contact_seeking_speed),
         ];
         for (what, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {

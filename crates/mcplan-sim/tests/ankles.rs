@@ -62,6 +62,7 @@ fn commands(robot: &Robot, q: &DVector<f64>, released: bool, contacts: &[(BodyId
         contacts,
         planned_com: &Vec3::zeros(),
         supports: &[],
+        seeking: &[],
         dt: 1e-3,
     };
     let mut out = vec![JointCommand::default(); nj];
@@ -245,6 +246,7 @@ fn ankle_target_returns_from_the_held_angle_to_the_plan_over_one_second() {
             contacts: &contacts,
             planned_com: &Vec3::zeros(),
             supports: &[],
+            seeking: &[],
             dt,
         };
         controller.command(model, &input, out).unwrap();

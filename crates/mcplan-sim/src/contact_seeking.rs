@@ -1,0 +1,186 @@
+//! Contact seeking: a planned support that is not touching its surface moves towards it until
+//! it does, an outer loop beyond the thesis's joint-level control.
+//!
+//! With four to six supports on one plane and every joint position-controlled, the robot is
+//! a closed chain whose contact forces the joint errors decide: the base tilts a few degrees
+//! from the plan (creep, compliance of the impedance joints) and whichever support the tilt
+//! raises carries nothing and lifts off. On the thesis climb a forearm lifts this way when the
+//! second foot does, even with the CoM on its planned place to 0.1 mm and 2 cm inside the
+//! support (forearms set wider, the CoM feedback on). A planned landing the drift makes late
+//! is the same: the hand stops a few millimetres above the box.
+//!
+//! Measured on the thesis climb (rapier, the thesis controllers, 1 cm/s): the planned supports
+//! are lost for 4.1 / 5.9 / 12.3 s in all at 0.25 / 0.275 / 0.31 m, against 35 / 95 / 167 s
+//! without. What is left is the forearm rocking at the second foot's lift, where the plan's
+//! CoM is 5 mm inside the support. Offsets are kept small ([`MAX_OFFSET`]): at 0.2 rad the
+//! climb at 0.31 m tipped over.
+//!
+//! Each tick that a planned support is not touching its surface, this loop solves by damped
+//! least squares for the joint move (the base left to the physics) that brings its point along
+//! the surface's inward normal at `speed` while the supports that touch stay where they are,
+//! and integrates it into offsets of the joint references. Offsets stay while every support
+//! touches; those of joints no planned support uses fade over
+//! [`RELEASE_TIME`](crate::com_feedback::RELEASE_TIME).
+
+use mcplan_model::math::Vec3;
+use mcplan_model::{FrameId, Kinematics};
+use nalgebra::{DMatrix, DVector, Matrix6xX};
+
+use crate::com_feedback::RELEASE_TIME;
+
+/// Largest offset of any joint reference (rad): a few centimetres at a hand.
+pub const MAX_OFFSET: f64 = 0.05;
+
+/// Damping of the least squares (m).
+const DAMPING: f64 = 2e-2;
+
+/// How long a support that touches again keeps moving in (s): it presses about
+/// `speed × PRESS_TIME` in, so a contact regained at the detection threshold does not chatter.
+pub const PRESS_TIME: f64 = 0.1;
+
+/// How long a support must be apart from its surface before it is moved (s): the engine's
+/// contacts flicker for a step or two (the contact log bridges 10 ms gaps too), and the first
+/// step has none yet.
+pub const LIFT_TIME: f64 = 0.01;
+
+/// A support's touch history.
+#[derive(Clone, Copy, Debug, Default)]
+struct Debounce {
+    /// Time touching without a break (s).
+    touched: f64,
+    /// Time apart without a break (s).
+    apart: f64,
+    /// Being moved in.
+    seeking: bool,
+}
+
+/// A planned support as the loop sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SeekSupport {
+    /// The contact frame.
+    pub frame: FrameId,
+    /// The surface's outward normal (unit).
+    pub normal: Vec3,
+    /// Whether the engine reports the contact touching.
+    pub touching: bool,
+}
+
+/// State and buffers of the loop.
+#[derive(Clone, Debug)]
+pub struct ContactSeeking {
+    speed: f64,
+    offset: Vec<f64>,
+    /// Joints some planned support reaches through this tick.
+    planned: Vec<bool>,
+    joints: Vec<usize>,
+    /// Per support frame seen: its touch history.
+    state: Vec<(FrameId, Debounce)>,
+    /// This tick, per support: whether it is moved in.
+    moving: Vec<bool>,
+    jac6: Matrix6xX<f64>,
+}
+
+impl ContactSeeking {
+    /// A loop moving lifted supports at `speed` (m/s, > 0) for a model with `nv` velocities
+    /// and `nj` joints.
+    pub fn new(speed: f64, nv: usize, nj: usize) -> Self {
+        Self {
+            speed,
+            offset: vec![0.0; nj],
+            planned: vec![false; nj],
+            joints: Vec::with_capacity(nj),
+            state: Vec::new(),
+            moving: Vec::new(),
+            jac6: Matrix6xX::zeros(nv),
+        }
+    }
+
+    /// The current offset of each joint's reference (rad).
+    pub fn offset(&self) -> &[f64] {
+        &self.offset
+    }
+
+    /// One tick over `dt` seconds: the planned `supports` at the state of `kin`, `passive`
+    /// joints (released ankles) left out.
+    pub fn update(&mut self, kin: &Kinematics<'_>, supports: &[SeekSupport], passive: &[bool], dt: f64) {
+        let model = kin.model();
+        let base_nv = model.base_nv();
+        self.planned.fill(false);
+        for s in supports {
+            for j in model.support(model.frame(s.frame).body) {
+                self.planned[j.0] = true;
+            }
+        }
+        let fade = (dt / RELEASE_TIME).min(1.0);
+        for (o, &on) in self.offset.iter_mut().zip(&self.planned) {
+            if !on {
+                *o -= *o * fade;
+            }
+        }
+        self.moving.clear();
+        for s in supports {
+            let k = match self.state.iter().position(|(f, _)| *f == s.frame) {
+                Some(k) => k,
+                None => {
+                    self.state.push((s.frame, Debounce::default()));
+                    self.state.len() - 1
+                }
+            };
+            let d = &mut self.state[k].1;
+            if s.touching {
+                d.apart = 0.0;
+                d.touched += dt;
+                if d.seeking && d.touched >= PRESS_TIME {
+                    d.seeking = false;
+                }
+            } else {
+                d.touched = 0.0;
+                d.apart += dt;
+                if d.apart >= LIFT_TIME {
+                    d.seeking = true;
+                }
+            }
+            self.moving.push(d.seeking);
+        }
+        if !self.moving.iter().any(|&m| m) {
+            return;
+        }
+        // One least squares over the supports' joints: the lifted supports move along −n by
+        // `step`, the touching ones stay where they are (a forearm lifted at its elbow turns
+        // about its hand, which the joints of its own chain alone cannot do).
+        self.joints.clear();
+        self.joints
+            .extend((0..self.planned.len()).filter(|&j| self.planned[j] && !passive[j]));
+        let (rows, cols) = (3 * supports.len(), self.joints.len());
+        if cols == 0 {
+            return;
+        }
+        let step = self.speed * dt;
+        let mut a = DMatrix::<f64>::zeros(rows, cols);
+        let mut b = DVector::<f64>::zeros(rows);
+        for (i, s) in supports.iter().enumerate() {
+            kin.frame_jacobian_into(s.frame, &mut self.jac6);
+            for (c, &j) in self.joints.iter().enumerate() {
+                for k in 0..3 {
+                    a[(3 * i + k, c)] = self.jac6[(k, base_nv + j)];
+                }
+            }
+            if self.moving[i] {
+                for k in 0..3 {
+                    b[3 * i + k] = -step * s.normal[k];
+                }
+            }
+        }
+        let mut normal = &a * a.transpose();
+        for i in 0..rows {
+            normal[(i, i)] += DAMPING * DAMPING;
+        }
+        let Some(chol) = normal.cholesky() else { return };
+        let d = a.transpose() * chol.solve(&b);
+        if d.iter().all(|x| x.is_finite()) {
+            for (c, &j) in self.joints.iter().enumerate() {
+                self.offset[j] = (self.offset[j] + d[c]).clamp(-MAX_OFFSET, MAX_OFFSET);
+            }
+        }
+    }
+}
