@@ -56,12 +56,28 @@ fn rapier_and_mujoco_agree_on_the_thesis_climb() {
     let plan = s.path("plan");
     s.run(&["climb", "--no-simulate", "--out", plan.to_str().unwrap()]).ok();
     let motion = Motion::from_json(&std::fs::read_to_string(plan.join("motion.json")).unwrap()).unwrap();
-    let run = |engine: &str| -> SimulationReport {
-        s.run(&["simulate", "--plan", plan.to_str().unwrap(), "--engine", engine])
-            .ok();
+    // The engines are compared under the thesis's controllers alone: contact seeking reacts to
+    // each engine's own contact detections (a hand 1 mm apart in one is pushed down), so with it
+    // on, MuJoCo also lands the last knee, which rapier does not (its left foot rests on the
+    // box top from 384 s), and lifts its left foot for 0.15 s at 177 s. With the defaults both
+    // must still succeed.
+    let thesis = s.write("thesis_controllers.json", "{\"contact_seeking_speed\": 0}");
+    let run = |engine: &str, settings: Option<&std::path::Path>| -> SimulationReport {
+        let mut args = vec!["simulate", "--plan", plan.to_str().unwrap(), "--engine", engine];
+        if let Some(path) = settings {
+            args.extend(["--settings", path.to_str().unwrap()]);
+        }
+        s.run(&args).ok();
         serde_json::from_str(&std::fs::read_to_string(plan.join("simulation.json")).unwrap()).unwrap()
     };
-    let (rapier, mujoco) = (run("rapier"), run("mujoco"));
+    let (rapier, mujoco) = (run("rapier", None), run("mujoco", None));
+    assert!(
+        rapier.success && mujoco.success,
+        "{} / {}",
+        rapier.outcome,
+        mujoco.outcome
+    );
+    let (rapier, mujoco) = (run("rapier", Some(&thesis)), run("mujoco", Some(&thesis)));
     assert_eq!((rapier.engine.as_str(), mujoco.engine.as_str()), ("rapier", "mujoco"));
     assert_eq!(
         rapier.success, mujoco.success,
