@@ -61,6 +61,10 @@ pub enum Command {
         /// Stop after planning: do not execute the motion in the simulator.
         #[arg(long)]
         no_simulate: bool,
+        /// Simulation settings (JSON, as `simulate --settings`; keys left out keep their
+        /// defaults), e.g. {"contact_seeking_speed": 0} for the thesis controllers alone.
+        #[arg(long, conflicts_with = "no_simulate")]
+        sim_settings: Option<PathBuf>,
         /// Print the summary as JSON instead of a table.
         #[arg(long)]
         json: bool,

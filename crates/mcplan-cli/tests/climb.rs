@@ -96,6 +96,23 @@ fn malformed_scenes_and_demonstrations_are_one_line_errors() {
         assert_eq!(run.stderr.lines().count(), 1, "{bad:?}: {}", run.stderr);
         assert!(!out.exists(), "{bad:?} wrote a plan folder");
     }
+    // Simulation settings are read before planning: a bad file is one line and writes nothing.
+    let negative = s.write("negative.json", "{\"contact_seeking_speed\": -1}");
+    let not_json = s.write("not.json", "{contact_seeking_speed = 0}");
+    for (file, needle) in [
+        (negative.to_str().unwrap(), "contact_seeking_speed"),
+        (not_json.to_str().unwrap(), "simulation settings"),
+        ("missing.json", "missing.json"),
+    ] {
+        let run = s.run(&["climb", "--sim-settings", file, "--out", out.to_str().unwrap()]);
+        assert_eq!(run.code, 1, "{file}: {}", run.stderr);
+        assert_eq!(run.stderr.lines().count(), 1, "{file}: {}", run.stderr);
+        assert!(run.stderr.contains(needle), "{file}: {}", run.stderr);
+        assert!(!out.exists(), "{file} wrote a plan folder");
+    }
+    // It needs the simulation.
+    let run = s.run(&["climb", "--no-simulate", "--sim-settings", negative.to_str().unwrap()]);
+    assert_eq!(run.code, 2, "{}", run.stderr);
 }
 
 #[test]

@@ -101,6 +101,8 @@ pub struct Options<'a> {
     pub rolling_supports: bool,
     /// Execute the motion in the simulator.
     pub simulate: bool,
+    /// Simulation settings file (JSON), if given.
+    pub sim_settings: Option<&'a Path>,
     /// JSON summary.
     pub json: bool,
 }
@@ -108,6 +110,12 @@ pub struct Options<'a> {
 /// Plans and reports; fails (non-zero exit) when too few states are stable to climb.
 pub fn run(o: &Options) -> Result<String> {
     let (robot_spec, scene_spec, demo, method, out, json) = (o.robot, o.scene, o.demo, o.method, o.out, o.json);
+    // Read before planning: a bad file stops the run before anything is written.
+    let sim_settings: mcplan_sim::SimulationSettings = match o.sim_settings {
+        Some(path) => crate::io::read_json(path, "simulation settings")?,
+        None => mcplan_sim::SimulationSettings::default(),
+    };
+    sim_settings.validate()?;
     let robot = crate::io::load_robot(robot_spec)?;
     let scene = crate::io::load_scene(scene_spec)?;
     let (sequence, demo_name) = match (demo, o.mapping) {
@@ -197,9 +205,14 @@ pub fn run(o: &Options) -> Result<String> {
     times.validation = lap(&start, times.retarget + times.keyframes + times.motion);
     progress.inc(1);
     let simulation = if o.simulate {
-        progress.set_message(format!("simulating {:.0} s at 1 kHz (rapier)", plan.motion.duration));
+        progress.set_message(format!(
+            "simulating {:.0} s at {:.0} Hz ({})",
+            plan.motion.duration,
+            sim_settings.rate_hz,
+            sim_settings.engine.name()
+        ));
         let before = times.retarget + times.keyframes + times.motion + times.validation;
-        let report = mcplan_sim::simulate(&robot, &scene, &plan.motion, &mcplan_sim::SimulationSettings::default());
+        let report = mcplan_sim::simulate(&robot, &scene, &plan.motion, &sim_settings);
         times.simulation = lap(&start, before);
         match report {
             Ok(r) => Some(r),

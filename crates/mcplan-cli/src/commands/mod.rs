@@ -78,8 +78,10 @@ pub fn run(cli: &Cli) -> Result<String> {
             max_velocity,
             rolling_supports,
             no_simulate,
+            sim_settings,
             json,
         } => climb::run(&climb::Options {
+            sim_settings: sim_settings.as_deref(),
             rate: *rate,
             max_velocity: *max_velocity,
             rolling_supports: *rolling_supports,
