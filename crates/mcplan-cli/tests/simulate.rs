@@ -109,33 +109,32 @@ fn missing_or_malformed_plan_folders_are_one_line_errors() {
     let line = s.run(&["simulate", "--plan", "bad_scene"]).error_line().to_string();
     assert!(line.contains("friction"), "{line}");
 
-    let bad = s.write("bad_settings.json", "{\"rate_hz\": -5}");
-    let line = s
-        .run(&["simulate", "--plan", "ok", "--settings", bad.to_str().unwrap()])
-        .error_line()
-        .to_string();
-    assert!(line.contains("rate_hz"), "{line}");
-    let bad = s.write("bad_feedback.json", "{\"com_feedback_time\": -0.5}");
-    let line = s
-        .run(&["simulate", "--plan", "ok", "--settings", bad.to_str().unwrap()])
-        .error_line()
-        .to_string();
-    assert!(line.contains("com_feedback_time"), "{line}");
-    let bad = s.write("bad_seeking.json", "{\"contact_seeking_speed\": \"fast\"}");
-    let line = s
-        .run(&["simulate", "--plan", "ok", "--settings", bad.to_str().unwrap()])
-        .error_line()
-        .to_string();
-    assert!(
-        line.contains("contact_seeking_speed") || line.contains("settings"),
-        "{line}"
-    );
-    let bad = s.write("negative_seeking.json", "{\"contact_seeking_speed\": -0.01}");
-    let line = s
-        .run(&["simulate", "--plan", "ok", "--settings", bad.to_str().unwrap()])
-        .error_line()
-        .to_string();
-    assert!(line.contains("contact_seeking_speed"), "{line}");
+    // Settings out of range or of the wrong type: one line naming the setting.
+    for (file, text, needles) in [
+        ("bad_settings.json", "{\"rate_hz\": -5}", &["rate_hz"][..]),
+        (
+            "bad_feedback.json",
+            "{\"com_feedback_time\": -0.5}",
+            &["com_feedback_time"],
+        ),
+        (
+            "bad_seeking.json",
+            "{\"contact_seeking_speed\": \"fast\"}",
+            &["settings", "expected f64"],
+        ),
+        (
+            "negative_seeking.json",
+            "{\"contact_seeking_speed\": -0.01}",
+            &["contact_seeking_speed"],
+        ),
+    ] {
+        let bad = s.write(file, text);
+        let line = s
+            .run(&["simulate", "--plan", "ok", "--settings", bad.to_str().unwrap()])
+            .error_line()
+            .to_string();
+        assert!(needles.iter().all(|n| line.contains(n)), "{file}: {line}");
+    }
     let typo = s.write("typo_settings.json", "{\"gravity\": \"off\"}");
     let line = s
         .run(&["simulate", "--plan", "ok", "--settings", typo.to_str().unwrap()])

@@ -73,7 +73,7 @@ pub struct ContactSeeking {
     /// Joints some planned support reaches through this tick.
     planned: Vec<bool>,
     joints: Vec<usize>,
-    /// Per support frame seen: its touch history.
+    /// Per planned support frame: its touch history.
     state: Vec<(FrameId, Debounce)>,
     /// This tick, per support: whether it is moved in.
     moving: Vec<bool>,
@@ -117,6 +117,8 @@ impl ContactSeeking {
                 *o -= *o * fade;
             }
         }
+        // A support that leaves the plan forgets its history (a later landing starts afresh).
+        self.state.retain(|(f, _)| supports.iter().any(|s| s.frame == *f));
         self.moving.clear();
         for s in supports {
             let k = match self.state.iter().position(|(f, _)| *f == s.frame) {

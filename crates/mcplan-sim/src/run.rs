@@ -149,12 +149,15 @@ fn run(
     let modes: Vec<JointMode> = (0..nj).map(|j| laws.mode(JointId(j))).collect();
     let mut controller = Controller::new(model, laws);
     let namer = ContactNamer::new(robot, scene);
+    // Per robot contact point, the one its support counts as (a toe's is its sole).
+    let sole: Vec<usize> = (0..robot.contacts.len())
+        .map(|k| crate::contact_log::sole_of(robot, k).unwrap_or(k))
+        .collect();
     // Per robot contact point (a toe's phases are its sole's): its planned support intervals.
     let mut supports: Vec<Vec<[f64; 2]>> = vec![Vec::new(); robot.contacts.len()];
     for p in &motion.contact_phases {
         if let Some(k) = robot.contacts.iter().position(|c| c.name == p.contact) {
-            let k = crate::contact_log::sole_of(robot, k).unwrap_or(k);
-            supports[k].push([p.start, p.end]);
+            supports[sole[k]].push([p.start, p.end]);
         }
     }
     let mut log = ContactLog::new(settings.contact_gap);
@@ -258,9 +261,8 @@ fn run(
             seeking.clear();
             for (k, phases) in supports.iter().enumerate() {
                 if supported_at(phases, tr, motion.duration) {
-                    let touching = named.iter().any(|&(c, _)| {
-                        c == k || (c < robot.contacts.len() && crate::contact_log::sole_of(robot, c) == Some(k))
-                    });
+                    // Named contacts past the contact points are links.
+                    let touching = named.iter().any(|&(c, _)| sole.get(c) == Some(&k));
                     seeking.push(SeekSupport {
                         frame: robot.contacts[k].frame,
                         normal: Vec3::z(),
