@@ -16,7 +16,7 @@ fn check(scene_name: &str) {
         summary["simulation"]["real_time_factor"].as_f64().unwrap() > 0.0,
         "{summary}"
     );
-    for file in ["simulation.json", "simulation.svg"] {
+    for file in ["simulation.json", "simulation.svg", "simulation_trajectory.csv"] {
         assert!(out.join(file).exists(), "{scene_name}: no {file}");
     }
     let read = |file: &str| std::fs::read_to_string(out.join(file)).unwrap();
@@ -24,6 +24,23 @@ fn check(scene_name: &str) {
     let r: mcplan_sim::SimulationReport = serde_json::from_str(&read("simulation.json")).unwrap();
     assert!(r.success, "{scene_name}: {}", r.outcome);
     assert!(r.fell.is_none(), "{scene_name}: {:?}", r.fell);
+    // The simulated motion, row by row, ends where the report says the base ended.
+    let csv = read("simulation_trajectory.csv");
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(csv.lines().count(), r.series.time.len() + 1);
+    let moved = (0..3)
+        .map(|k| (last[1 + k] - r.final_base_position[k]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        moved < 0.01,
+        "{scene_name}: the last row's base is {moved} m from the final one"
+    );
     // Every planned support holds up to the first knee's landing. (Later, lifting the second
     // foot with the CoM 5 mm inside the support of forearms and knee, the robot rocks onto
     // its right side and a forearm lifts for moments: the plan's CoM cannot reach the ellipse

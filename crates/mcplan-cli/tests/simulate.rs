@@ -1,5 +1,5 @@
 //! `mcplan simulate --plan DIR`: bad plan folders are one-line errors; a good one writes
-//! simulation.json and simulation.svg.
+//! simulation.json, simulation.svg and simulation_trajectory.csv.
 
 mod util;
 
@@ -161,6 +161,47 @@ fn a_plan_folder_is_simulated_and_its_results_written() {
     assert_eq!(json["contact_losses"].as_array().unwrap().len(), 0);
     let svg = std::fs::read_to_string(s.path("results/simulation.svg")).unwrap();
     assert!(svg.contains("<svg"));
+
+    // The simulated configurations: one row per plotted time, base then joints by name.
+    let csv = std::fs::read_to_string(s.path("results/simulation_trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let names: Vec<&str> = robot.model.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(
+        header[..8],
+        [
+            "time", "base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw"
+        ]
+    );
+    assert_eq!(header[8..], names[..]);
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let times = json["series"]["time"].as_array().unwrap();
+    assert_eq!(rows.len(), times.len());
+    for (row, t) in rows.iter().zip(times) {
+        assert_eq!(row.len(), header.len());
+        assert_eq!(row[0], t.as_f64().unwrap());
+        let quat = (row[4] * row[4] + row[5] * row[5] + row[6] * row[6] + row[7] * row[7]).sqrt();
+        assert!((quat - 1.0).abs() < 1e-9, "{quat}");
+    }
+    // It ends where the report says the base ended, and the robot held its home posture.
+    let last = rows.last().unwrap();
+    let end = json["final_base_position"].as_array().unwrap();
+    for k in 0..3 {
+        assert!(
+            (last[1 + k] - end[k].as_f64().unwrap()).abs() < 1e-3,
+            "{last:?} vs {end:?}"
+        );
+    }
+    let home = &robot.home.as_slice()[robot.model.base_nq()..];
+    let worst = last[8..]
+        .iter()
+        .zip(home)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 0.01, "the joints left home by {worst} rad");
 }
 
 #[test]

@@ -1,5 +1,8 @@
 //! The simulation report (`simulation.json`).
 
+use std::io::Write;
+
+use mcplan_model::Model;
 use serde::{Deserialize, Serialize};
 
 use crate::SimulationSettings;
@@ -125,9 +128,41 @@ pub struct SimulationReport {
     pub wall_time: f64,
     /// Time series for the plot.
     pub series: TimeSeries,
+    /// The simulated configurations `q` (DESIGN.md §2: base position, base quaternion xyzw,
+    /// joints in model order) at the times of `series`. Not part of `simulation.json` (tens
+    /// of megabytes as JSON); [`SimulationReport::write_configurations_csv`] writes them.
+    #[serde(skip)]
+    pub configurations: Vec<Vec<f64>>,
 }
 
 impl SimulationReport {
+    /// The simulated motion as CSV, one row per `series` time: `time`, then the base
+    /// (`base_x, base_y, base_z, base_qx, base_qy, base_qz, base_qw`, floating-base models
+    /// only), then the joints under their model names, as `trajectory.csv` names them. With
+    /// the planned `trajectory.csv` beside it, a replay or a plot compares the two directly.
+    pub fn write_configurations_csv(&self, model: &Model, out: &mut impl Write) -> std::io::Result<()> {
+        let mut header = vec!["time".to_string()];
+        if model.is_floating() {
+            header.extend(["base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw"].map(String::from));
+        }
+        header.extend(model.joints.iter().map(|j| j.name.clone()));
+        writeln!(out, "{}", header.join(","))?;
+        for (t, q) in self.series.time.iter().zip(&self.configurations) {
+            if q.len() != model.nq() {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidInput,
+                    format!("a configuration has {} entries, the model {}", q.len(), model.nq()),
+                ));
+            }
+            write!(out, "{t}")?;
+            for v in q {
+                write!(out, ",{v}")?;
+            }
+            writeln!(out)?;
+        }
+        Ok(())
+    }
+
     /// The report as pretty JSON.
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))

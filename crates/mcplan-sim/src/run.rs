@@ -189,6 +189,7 @@ fn run(
     let mut seen: Vec<(usize, &str)> = Vec::new();
     let mut stats = vec![JointStats::default(); nj];
     let mut series = TimeSeries::default();
+    let mut configurations = Vec::new();
     let mut fell: Option<Fall> = None;
     let mut tracked_steps = 0u64;
     let ground = scene.ground.height;
@@ -305,6 +306,7 @@ fn run(
         let tilt = tilt_from(&q, &planned.quaternion_xyzw);
         let drop = planned.position[2] - q[2];
         if plot_tick {
+            configurations.push(q.as_slice().to_vec());
             series.time.push(t);
             series.base_height.push(base_height);
             series.com_margin.push(com_margin(&points, &com));
@@ -424,6 +426,7 @@ fn run(
         real_time_factor: simulated_time / wall_time.max(1e-9),
         wall_time,
         series,
+        configurations,
     })
 }
 

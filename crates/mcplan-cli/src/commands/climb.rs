@@ -252,6 +252,7 @@ pub fn run(o: &Options) -> Result<String> {
                 rate: o.rate,
                 scene: &scene,
                 simulation: simulation.as_ref(),
+                model: &robot.model,
             }),
         )?;
     }
@@ -347,6 +348,7 @@ struct Written<'a> {
     rate: f64,
     scene: &'a Scene,
     simulation: Option<&'a mcplan_sim::SimulationReport>,
+    model: &'a mcplan_model::Model,
 }
 
 fn write_plan(dir: &Path, sequence: &ContactSequence, keyframes: &KeyFrames, motion: Option<Written>) -> Result<()> {
@@ -369,6 +371,9 @@ fn write_plan(dir: &Path, sequence: &ContactSequence, keyframes: &KeyFrames, mot
         if let Some(r) = w.simulation {
             files.push(("simulation.json", r.to_json()));
             files.push(("simulation.svg", mcplan_sim::plot_svg(r)?));
+            let mut csv = Vec::new();
+            r.write_configurations_csv(w.model, &mut csv)?;
+            files.push(("simulation_trajectory.csv", String::from_utf8(csv)?));
         }
         files.push(("summary.json", serde_json::to_string_pretty(w.summary)? + "\n"));
     }
