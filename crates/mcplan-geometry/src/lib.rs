@@ -33,6 +33,7 @@ mod convert;
 mod error;
 mod model;
 mod query;
+mod round_box;
 mod segment;
 
 pub use error::GeometryError;

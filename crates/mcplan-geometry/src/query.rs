@@ -9,6 +9,7 @@ use parry3d_f64::shape::{Ball, Segment, Shape};
 use crate::convert::{Primitive, from_parry_vec, is_finite_iso, to_parry_pose, to_parry_vec};
 use crate::error::GeometryError;
 use crate::model::{CollisionModel, ShapeRef};
+use crate::round_box::round_box;
 use crate::segment;
 
 /// Signed distance between two shapes with witness points.
@@ -43,8 +44,8 @@ impl Proximity {
 /// with witness points; `None` when they are farther apart than `max_distance` (m; may be
 /// infinite, or negative to ask only for penetrations deeper than `−max_distance`).
 ///
-/// Spheres and capsules are handled in closed form; other pairs by parry (GJK, and EPA
-/// for penetrations). Fails on an unknown shape, kinematics of another model, a
+/// Spheres and capsules, against each other or a box, are handled in closed form; other
+/// pairs by parry (GJK, and EPA for penetrations). Fails on an unknown shape, kinematics of another model, a
 /// non-finite configuration, or a NaN `max_distance`.
 pub fn proximity(
     cm: &CollisionModel,
@@ -84,6 +85,14 @@ pub fn proximity(
         }
     }
     let result = match (&da.primitive, &db.primitive) {
+        (&Primitive::Round { radius, half_length }, Primitive::Convex { .. }) if db.box_half_extents.is_some() => {
+            let half = db.box_half_extents.unwrap_or_default();
+            round_box(&pose_a, radius, half_length, &pose_b, &half, max_distance)
+        }
+        (Primitive::Convex { .. }, &Primitive::Round { radius, half_length }) if da.box_half_extents.is_some() => {
+            let half = da.box_half_extents.unwrap_or_default();
+            round_box(&pose_b, radius, half_length, &pose_a, &half, max_distance).map(|p| p.flipped())
+        }
         (
             &Primitive::Round {
                 radius: ra,

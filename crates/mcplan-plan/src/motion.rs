@@ -523,6 +523,11 @@ impl<'a> MotionPlanner<'a> {
                         .fold(0.0, f64::max)
                 ));
             }
+            // An IK stopped short of its clearance rows can press a link into the obstacle:
+            // the weight shift ends at the last posture that keeps clear.
+            if !self.clear(&result.q, &touching_all)? {
+                break;
+            }
             q = result.q;
             com = self.com(&q)?;
             let Some(e) = &ellipse else { break };
