@@ -65,6 +65,15 @@ pub enum Command {
         /// defaults), e.g. {"contact_seeking_speed": 0} for the thesis controllers alone.
         #[arg(long, conflicts_with = "no_simulate")]
         sim_settings: Option<PathBuf>,
+        /// Planner settings (JSON; keys left out keep their defaults, the thesis's):
+        /// {"keyframes": {...}, "motion": {..., "arc": {...}, "trajectory": {...}},
+        /// "validation": {...}}, e.g. {"motion": {"arc": {"safety_height": 0.08}}}. Replaces
+        /// --method, --stop, --max-iterations, --max-velocity and --rolling-supports.
+        #[arg(
+            long,
+            conflicts_with_all = ["method", "stop", "max_iterations", "max_velocity", "rolling_supports"]
+        )]
+        plan_settings: Option<PathBuf>,
         /// Print the summary as JSON instead of a table.
         #[arg(long)]
         json: bool,

@@ -113,6 +113,79 @@ fn malformed_scenes_and_demonstrations_are_one_line_errors() {
     // It needs the simulation.
     let run = s.run(&["climb", "--no-simulate", "--sim-settings", negative.to_str().unwrap()]);
     assert_eq!(run.code, 2, "{}", run.stderr);
+
+    // Planner settings, likewise: checked before planning, named by their path.
+    for (text, needle) in [
+        (
+            r#"{"motion": {"arc": {"safety_distance": -0.01}}}"#,
+            "motion.arc.safety_distance",
+        ),
+        (r#"{"keyframes": {"cone_facets": 2}}"#, "keyframes.cone_facets"),
+        (r#"{"validation": {"rate_hz": 0}}"#, "validation.rate_hz"),
+        (r#"{"motion": {"trajectory": {"max_velocity": 0}}}"#, "max_velocity"),
+        (r#"{"motion": {"arc": {"p_safe": 0.02}}}"#, "unknown field"),
+        (r#"{"motion": {"free_clearance": "1cm"}}"#, "plan settings"),
+        ("[motion]", "plan settings"),
+    ] {
+        let file = s.write("plan.json", text);
+        let run = s.run(&[
+            "climb",
+            "--no-simulate",
+            "--plan-settings",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(run.code, 1, "{text}: {}", run.stderr);
+        assert_eq!(run.stderr.lines().count(), 1, "{text}: {}", run.stderr);
+        assert!(run.stderr.contains(needle), "{text}: {}", run.stderr);
+        assert!(!out.exists(), "{text} wrote a plan folder");
+    }
+    let run = s.run(&["climb", "--no-simulate", "--plan-settings", "missing.json"]);
+    assert!(run.code == 1 && run.stderr.contains("missing.json"), "{}", run.stderr);
+    // The file replaces the planner flags.
+    let file = s.write("plan.json", "{}");
+    let run = s.run(&[
+        "climb",
+        "--no-simulate",
+        "--plan-settings",
+        file.to_str().unwrap(),
+        "--method",
+        "lbfgs",
+    ]);
+    assert_eq!(run.code, 2, "{}", run.stderr);
+}
+
+/// A `--plan-settings` file reaches the stages: a doubled velocity limit halves the
+/// trajectory's duration and the validation checks the new limit; a stricter validation limit
+/// than the trajectory's is reported as exceeded.
+#[test]
+fn plan_settings_reach_the_trajectory_and_the_validation() {
+    let s = Sandbox::new();
+    let plan = |settings: Option<&str>| -> serde_json::Value {
+        let mut args = vec!["climb", "--json", "--no-simulate"];
+        let file;
+        if let Some(text) = settings {
+            file = s.write("plan.json", text);
+            args.extend(["--plan-settings", file.to_str().unwrap()]);
+        }
+        let run = s.run(&args);
+        serde_json::from_str(&run.stdout).unwrap_or_else(|e| panic!("{e}: {}", run.stderr))
+    };
+    let duration = |v: &serde_json::Value| v["duration_s"].as_f64().unwrap();
+    let default = plan(None);
+    let fast = plan(Some(r#"{"motion": {"trajectory": {"max_velocity": 0.1}}}"#));
+    let ratio = duration(&fast) / duration(&default);
+    assert!((ratio - 0.5).abs() < 0.01, "duration ratio {ratio}");
+    assert_eq!(fast["validation"]["passed"], true, "{}", fast["validation"]);
+    let peak = fast["validation"]["max_velocity"]["value"].as_f64().unwrap();
+    assert!(peak > 0.099 && peak <= 0.1 + 1e-9, "{peak}");
+    let strict = plan(Some(
+        r#"{"motion": {"trajectory": {"max_velocity": 0.1}}, "validation": {"max_velocity": 0.05}}"#,
+    ));
+    assert_eq!(strict["validation"]["passed"], false);
+    let failures = strict["validation"]["failures"].to_string();
+    assert!(failures.contains("rad/s"), "{failures}");
 }
 
 #[test]

@@ -47,6 +47,7 @@ pub enum StopRule {
 
 /// Parameters of the key-frame stage (defaults: the thesis's).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct KeyFrameSettings {
     /// Optimiser.
     pub method: Method,
@@ -219,6 +220,7 @@ pub struct KeyFramePlanner<'a> {
 impl<'a> KeyFramePlanner<'a> {
     /// A planner for `robot` in `scene`.
     pub fn new(robot: &'a Robot, scene: &'a Scene, settings: KeyFrameSettings) -> Result<Self, PlanError> {
+        settings.validate()?;
         let mut collisions = CollisionModel::from_model(&robot.model).map_err(|e| PlanError::Invalid(e.to_string()))?;
         for o in &scene.obstacles {
             collisions

@@ -8,6 +8,7 @@ pub mod keyframe;
 mod lbfgs;
 pub mod motion;
 pub mod retarget;
+mod settings;
 pub mod validate;
 
 pub use error::PlanError;
@@ -16,4 +17,5 @@ pub use mcplan_sequence as sequence;
 pub use mcplan_sequence::{Contact, ContactSequence, ContactState, SequenceError, StateLabel};
 pub use motion::{ContactMove, MotionPlan, MotionPlanner, MotionSettings, Transition};
 pub use retarget::retarget;
+pub use settings::PlanSettings;
 pub use validate::{ValidationReport, ValidationSettings, validate};

@@ -229,10 +229,7 @@ type MoveError = String;
 impl<'a> MotionPlanner<'a> {
     /// A planner for `robot` in `scene`.
     pub fn new(robot: &'a Robot, scene: &'a Scene, settings: MotionSettings) -> Result<Self, PlanError> {
-        settings
-            .trajectory
-            .validate()
-            .map_err(|e| PlanError::Invalid(e.to_string()))?;
+        settings.validate()?;
         let mut collisions = CollisionModel::from_model(&robot.model).map_err(|e| PlanError::Invalid(e.to_string()))?;
         for o in &scene.obstacles {
             collisions

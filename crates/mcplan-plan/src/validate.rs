@@ -151,7 +151,8 @@ pub fn validate(
     let model = &robot.model;
     let invalid = |e: String| PlanError::Invalid(format!("validation: {e}"));
     motion.validate().map_err(|e| invalid(e.to_string()))?;
-    if !(settings.rate_hz.is_finite() && settings.rate_hz > 0.0) || motion.duration * settings.rate_hz > 1e8 {
+    settings.validate()?;
+    if motion.duration * settings.rate_hz > 1e8 {
         return Err(invalid(format!("sampling rate {} Hz is not usable", settings.rate_hz)));
     }
     if motion.trajectory.joint_names.len() != model.joints.len() {

@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use mcplan_plan::{
     ContactSequence, KeyFramePlanner, KeyFrameSettings, KeyFrameStatus, KeyFrames, Method, MotionPlan, MotionPlanner,
-    MotionSettings, StopRule, ValidationReport, ValidationSettings, retarget, validate,
+    MotionSettings, PlanSettings, StopRule, ValidationReport, ValidationSettings, retarget, validate,
 };
 use mcplan_scene::Scene;
 use mcplan_trajectory::TrajectorySettings;
@@ -103,19 +103,22 @@ pub struct Options<'a> {
     pub simulate: bool,
     /// Simulation settings file (JSON), if given.
     pub sim_settings: Option<&'a Path>,
+    /// Planner settings file (JSON, a `PlanSettings`), if given: replaces the flags above.
+    pub plan_settings: Option<&'a Path>,
     /// JSON summary.
     pub json: bool,
 }
 
 /// Plans and reports; fails (non-zero exit) when too few states are stable to climb.
 pub fn run(o: &Options) -> Result<String> {
-    let (robot_spec, scene_spec, demo, method, out, json) = (o.robot, o.scene, o.demo, o.method, o.out, o.json);
+    let (robot_spec, scene_spec, demo, out, json) = (o.robot, o.scene, o.demo, o.out, o.json);
     // Read before planning: a bad file stops the run before anything is written.
     let sim_settings: mcplan_sim::SimulationSettings = match o.sim_settings {
         Some(path) => crate::io::read_json(path, "simulation settings")?,
         None => mcplan_sim::SimulationSettings::default(),
     };
     sim_settings.validate()?;
+    let settings = plan_settings(o)?;
     let robot = crate::io::load_robot(robot_spec)?;
     let scene = crate::io::load_scene(scene_spec)?;
     let (sequence, demo_name) = match (demo, o.mapping) {
@@ -141,11 +144,6 @@ pub fn run(o: &Options) -> Result<String> {
     if !(o.rate.is_finite() && o.rate > 0.0) {
         bail!("--rate must be a positive number of Hz, not {}", o.rate);
     }
-    let trajectory = TrajectorySettings {
-        max_velocity: o.max_velocity,
-        ..TrajectorySettings::default()
-    };
-    trajectory.validate().context("--max-velocity")?;
     let progress = stage_bar();
     let start = Instant::now();
     let mut times = StageTimes::default();
@@ -153,20 +151,8 @@ pub fn run(o: &Options) -> Result<String> {
     let retargeted = retarget(&sequence, &robot, &scene)?;
     times.retarget = lap(&start, 0.0);
     progress.inc(1);
-    let settings = KeyFrameSettings {
-        method: match method {
-            MethodArg::Lbfgs => Method::Lbfgs,
-            MethodArg::Gd => Method::GradientDescent,
-        },
-        stop: match o.stop {
-            StopArg::GradientNorm => StopRule::GradientNorm,
-            StopArg::DeltaObjective => StopRule::DeltaObjective,
-        },
-        max_iterations: o.max_iterations,
-        ..KeyFrameSettings::default()
-    };
     progress.set_message("optimising contacts into key-frames");
-    let keyframes = KeyFramePlanner::new(&robot, &scene, settings)?.plan(&retargeted)?;
+    let keyframes = KeyFramePlanner::new(&robot, &scene, settings.keyframes)?.plan(&retargeted)?;
     times.keyframes = lap(&start, times.retarget);
     progress.inc(1);
     if let Err(e) = check_climbable(&keyframes) {
@@ -177,12 +163,7 @@ pub fn run(o: &Options) -> Result<String> {
         return Err(e);
     }
     progress.set_message("transitions and collision-free motion");
-    let motion_settings = MotionSettings {
-        trajectory,
-        rolling_supports: o.rolling_supports,
-        ..MotionSettings::default()
-    };
-    let plan = MotionPlanner::new(&robot, &scene, motion_settings)?.plan(&keyframes);
+    let plan = MotionPlanner::new(&robot, &scene, settings.motion)?.plan(&keyframes);
     times.motion = lap(&start, times.retarget + times.keyframes);
     progress.inc(1);
     let plan = match plan {
@@ -193,15 +174,7 @@ pub fn run(o: &Options) -> Result<String> {
         }
     };
     progress.set_message("validating the trajectory at 100 Hz");
-    let validation = validate(
-        &robot,
-        &scene,
-        &plan.motion,
-        &ValidationSettings {
-            max_velocity: o.max_velocity,
-            ..ValidationSettings::default()
-        },
-    )?;
+    let validation = validate(&robot, &scene, &plan.motion, &settings.validation)?;
     times.validation = lap(&start, times.retarget + times.keyframes + times.motion);
     progress.inc(1);
     let simulation = if o.simulate {
@@ -233,7 +206,7 @@ pub fn run(o: &Options) -> Result<String> {
         &scene,
         scene_spec,
         demo_name,
-        settings.method,
+        settings.keyframes.method,
         &keyframes,
         &plan,
         validation,
@@ -339,6 +312,59 @@ fn check_climbable(k: &KeyFrames) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The planner's settings: a `--plan-settings` file (keys left out keep their defaults; the
+/// validation checks the trajectory's velocity limit unless the file gives it one), or the
+/// defaults with the flags.
+fn plan_settings(o: &Options) -> Result<PlanSettings> {
+    let settings = match o.plan_settings {
+        Some(path) => {
+            let value: serde_json::Value = crate::io::read_json(path, "plan settings")?;
+            let own_limit = value.get("validation").and_then(|v| v.get("max_velocity")).is_some();
+            let mut settings: PlanSettings = serde_json::from_value(value)
+                .with_context(|| format!("plan settings {} is not valid", path.display()))?;
+            if !own_limit {
+                settings.validation.max_velocity = settings.motion.trajectory.max_velocity;
+            }
+            settings
+                .validate()
+                .with_context(|| format!("plan settings {}", path.display()))?;
+            settings
+        }
+        None => {
+            let keyframes = KeyFrameSettings {
+                method: match o.method {
+                    MethodArg::Lbfgs => Method::Lbfgs,
+                    MethodArg::Gd => Method::GradientDescent,
+                },
+                stop: match o.stop {
+                    StopArg::GradientNorm => StopRule::GradientNorm,
+                    StopArg::DeltaObjective => StopRule::DeltaObjective,
+                },
+                max_iterations: o.max_iterations,
+                ..KeyFrameSettings::default()
+            };
+            let trajectory = TrajectorySettings {
+                max_velocity: o.max_velocity,
+                ..TrajectorySettings::default()
+            };
+            trajectory.validate().context("--max-velocity")?;
+            PlanSettings {
+                keyframes,
+                motion: MotionSettings {
+                    trajectory,
+                    rolling_supports: o.rolling_supports,
+                    ..MotionSettings::default()
+                },
+                validation: ValidationSettings {
+                    max_velocity: o.max_velocity,
+                    ..ValidationSettings::default()
+                },
+            }
+        }
+    };
+    Ok(settings)
 }
 
 /// What the plan folder holds beyond the key-frames.

@@ -79,9 +79,11 @@ pub fn run(cli: &Cli) -> Result<String> {
             rolling_supports,
             no_simulate,
             sim_settings,
+            plan_settings,
             json,
         } => climb::run(&climb::Options {
             sim_settings: sim_settings.as_deref(),
+            plan_settings: plan_settings.as_deref(),
             rate: *rate,
             max_velocity: *max_velocity,
             rolling_supports: *rolling_supports,
