@@ -37,6 +37,10 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
+            if let Some(partial) = e.downcast_ref::<commands::Partial>() {
+                let mut stdout = std::io::stdout().lock();
+                let _ = stdout.write_all(partial.output.as_bytes()).and_then(|_| stdout.flush());
+            }
             let message = format!("{e:#}").replace('\n', " ");
             eprintln!("mcplan: {message}");
             ExitCode::from(1)

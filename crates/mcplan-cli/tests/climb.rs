@@ -20,12 +20,39 @@ fn a_box_out_of_reach_is_a_one_line_failure_naming_the_reasons() {
     assert!(text.contains("1.5"), "the scene file changed shape; update this test");
     let scene = s.write("tall.toml", &text);
     let run = s.run(&["climb", "--scene", scene.to_str().unwrap(), "--method", "gd"]);
-    let line = run.error_line();
+    let line = run.failure_line();
     assert!(
         line.starts_with("mcplan: too few stable key-frames to climb (1 of 8"),
         "{line}"
     );
     assert!(line.contains("cannot all be reached"), "{line}");
+    // The key-frame table still shows which states were skipped, and why.
+    assert!(run.stdout.contains("1 of 8 key-frames stable"), "{}", run.stdout);
+    assert_eq!(run.stdout.matches("skipped:").count(), 7, "{}", run.stdout);
+}
+
+/// A climb whose motion cannot be planned fails with one line naming the transition, after
+/// the key-frame table (text output only: `--json` prints nothing but the error).
+#[test]
+fn a_transition_that_cannot_be_planned_fails_after_the_keyframe_table() {
+    let s = Sandbox::new();
+    // A CoM margin no support of the climb can give.
+    let settings = s.write("margin.json", r#"{"motion": {"com_margin": 0.08}}"#);
+    let args = ["climb", "--no-simulate", "--plan-settings", settings.to_str().unwrap()];
+    let run = s.run(&args);
+    let line = run.failure_line();
+    assert!(line.starts_with("mcplan: transition from state "), "{line}");
+    assert!(line.contains("margin 0.080"), "{line}");
+    let rows = run
+        .stdout
+        .lines()
+        .filter(|l| l.split_whitespace().nth(1) == Some("stable"))
+        .count();
+    assert!(run.stdout.contains("8 of 8 key-frames stable"), "{}", run.stdout);
+    assert_eq!(rows, 8, "{}", run.stdout);
+    assert!(!run.stdout.contains("validation"), "{}", run.stdout);
+    let json = s.run(&[&args[..], &["--json"]].concat());
+    assert_eq!(json.error_line(), line);
 }
 
 #[test]

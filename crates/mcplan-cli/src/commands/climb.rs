@@ -16,6 +16,7 @@ use mcplan_scene::Scene;
 use mcplan_trajectory::TrajectorySettings;
 use serde::Serialize;
 
+use super::Partial;
 use crate::args::{MethodArg, StopArg};
 
 /// The shipped demonstration, compiled in so `mcplan climb` needs no files.
@@ -155,12 +156,31 @@ pub fn run(o: &Options) -> Result<String> {
     let keyframes = KeyFramePlanner::new(&robot, &scene, settings.keyframes)?.plan(&retargeted)?;
     times.keyframes = lap(&start, times.retarget);
     progress.inc(1);
+    // A climb that fails from here on still shows its key-frame table (text output): which
+    // states were skipped, and why, is what one needs to mend the demonstration.
+    let scene_label = scene.name.clone().unwrap_or_else(|| scene_spec.to_string());
+    let with_keyframes = |error: anyhow::Error, start: &Instant| -> anyhow::Error {
+        if json {
+            return error;
+        }
+        let mut output = String::new();
+        let rows = keyframe_rows(&keyframes);
+        let header = TableHeader {
+            robot: &robot.model.name,
+            scene: &scene_label,
+            demonstration: &demo_name,
+            method: settings.keyframes.method,
+            total_ms: start.elapsed().as_secs_f64() * 1e3,
+        };
+        write_keyframes(&mut output, &header, &rows);
+        Partial { output, error }.into()
+    };
     if let Err(e) = check_climbable(&keyframes) {
         progress.finish_and_clear();
         if let Some(dir) = out {
             write_plan(dir, &retargeted, &keyframes, None)?;
         }
-        return Err(e);
+        return Err(with_keyframes(e, &start));
     }
     progress.set_message("transitions and collision-free motion");
     let plan = MotionPlanner::new(&robot, &scene, settings.motion)?.plan(&keyframes);
@@ -170,7 +190,7 @@ pub fn run(o: &Options) -> Result<String> {
         Ok(p) => p,
         Err(e) => {
             progress.finish_and_clear();
-            return Err(e.into());
+            return Err(with_keyframes(e.into(), &start));
         }
     };
     progress.set_message("validating the trajectory at 100 Hz");
@@ -448,40 +468,59 @@ fn summarise<'a>(
             tracking_rms_max: r.tracking_rms_max,
             real_time_factor: r.real_time_factor,
         }),
-        keyframes: k
-            .states
-            .iter()
-            .map(|s| Row {
-                state: s.index,
-                contacts: s.contacts.iter().map(|c| c.name.clone()).collect(),
-                status: s.status,
-                reason: s.reason.clone(),
-                cost: s.cost_history.last().copied().unwrap_or(0.0),
-                projection_distances: s
-                    .contacts
-                    .iter()
-                    .map(|c| (c.name.clone(), c.projection_distance))
-                    .collect(),
-                iterations: s.iterations,
-                time_ms: s.time_ms,
-            })
-            .collect(),
+        keyframes: keyframe_rows(k),
     }
 }
 
-fn table(s: &Summary) -> String {
-    let mut t = String::new();
+fn keyframe_rows(k: &KeyFrames) -> Vec<Row> {
+    k.states
+        .iter()
+        .map(|s| Row {
+            state: s.index,
+            contacts: s.contacts.iter().map(|c| c.name.clone()).collect(),
+            status: s.status,
+            reason: s.reason.clone(),
+            cost: s.cost_history.last().copied().unwrap_or(0.0),
+            projection_distances: s
+                .contacts
+                .iter()
+                .map(|c| (c.name.clone(), c.projection_distance))
+                .collect(),
+            iterations: s.iterations,
+            time_ms: s.time_ms,
+        })
+        .collect()
+}
+
+/// The first line of the table.
+struct TableHeader<'a> {
+    robot: &'a str,
+    scene: &'a str,
+    demonstration: &'a str,
+    method: Method,
+    total_ms: f64,
+}
+
+/// The header line and one row per key-frame (with the reason a skipped one was skipped).
+fn write_keyframes(t: &mut String, h: &TableHeader, rows: &[Row]) {
+    let stable = rows.iter().filter(|r| r.status == KeyFrameStatus::Stable).count();
     let _ = writeln!(
         t,
         "{} on {} from {} ({:?}): {} of {} key-frames stable in {:.1} ms",
-        s.robot, s.scene, s.demonstration, s.method, s.stable, s.states, s.total_ms
+        h.robot,
+        h.scene,
+        h.demonstration,
+        h.method,
+        stable,
+        rows.len(),
+        h.total_ms
     );
     let _ = writeln!(
         t,
         "{:>5}  {:<8} {:>8} {:>5} {:>8}  contacts (d, m)",
         "state", "status", "Ls", "iter", "ms"
     );
-    for r in &s.keyframes {
+    for r in rows {
         let d: Vec<String> = r
             .projection_distances
             .iter()
@@ -501,6 +540,18 @@ fn table(s: &Summary) -> String {
             let _ = writeln!(t, "{:>5}  skipped: {reason}", "");
         }
     }
+}
+
+fn table(s: &Summary) -> String {
+    let mut t = String::new();
+    let header = TableHeader {
+        robot: s.robot,
+        scene: &s.scene,
+        demonstration: &s.demonstration,
+        method: s.method,
+        total_ms: s.total_ms,
+    };
+    write_keyframes(&mut t, &header, &s.keyframes);
     let st = &s.stages_ms;
     let _ = writeln!(
         t,

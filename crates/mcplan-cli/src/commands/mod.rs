@@ -9,8 +9,28 @@ mod simulate;
 mod sweep;
 
 use anyhow::Result;
+use std::fmt;
 
 use crate::args::{Cli, Command, RobotCommand};
+
+/// A command that failed after it had something to show: `output` goes to stdout before the
+/// one-line error on stderr (the key-frame table of a climb whose motion cannot be planned:
+/// which states were skipped is what one needs to mend the demonstration).
+#[derive(Debug)]
+pub struct Partial {
+    /// Printed on stdout.
+    pub output: String,
+    /// The failure.
+    pub error: anyhow::Error,
+}
+
+impl fmt::Display for Partial {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:#}", self.error)
+    }
+}
+
+impl std::error::Error for Partial {}
 
 /// Runs a parsed command line and returns what to print on stdout.
 pub fn run(cli: &Cli) -> Result<String> {

@@ -13,8 +13,13 @@ pub struct Run {
 impl Run {
     /// Asserts failure with exactly one line on stderr, and returns it.
     pub fn error_line(&self) -> &str {
-        assert_ne!(self.code, 0, "expected failure, stdout: {}", self.stdout);
         assert!(self.stdout.is_empty(), "nothing on stdout on failure: {}", self.stdout);
+        self.failure_line()
+    }
+
+    /// As [`Run::error_line`], for a failure that may print partial results on stdout first.
+    pub fn failure_line(&self) -> &str {
+        assert_ne!(self.code, 0, "expected failure, stdout: {}", self.stdout);
         let lines: Vec<&str> = self.stderr.lines().collect();
         assert_eq!(lines.len(), 1, "one-line error, got {:?}", self.stderr);
         assert!(!self.stderr.contains("panicked"), "{}", self.stderr);
