@@ -65,7 +65,8 @@ pub enum Command {
         /// defaults), e.g. {"contact_seeking_speed": 0} for the thesis controllers alone.
         #[arg(long, conflicts_with = "no_simulate")]
         sim_settings: Option<PathBuf>,
-        /// Planner settings (JSON; keys left out keep their defaults, the thesis's):
+        /// Planner settings (JSON; keys left out keep their defaults, the thesis's, and the
+        /// validation's velocity limit follows the trajectory's unless given):
         /// {"keyframes": {...}, "motion": {..., "arc": {...}, "trajectory": {...}},
         /// "validation": {...}}, e.g. {"motion": {"arc": {"safety_height": 0.08}}}. Replaces
         /// --method, --stop, --max-iterations, --max-velocity and --rolling-supports.

@@ -23,6 +23,19 @@ pub struct PlanSettings {
 }
 
 impl PlanSettings {
+    /// Settings from a JSON value (what `mcplan climb --plan-settings` reads): keys left out
+    /// keep their defaults, except the validation's velocity limit, which follows the
+    /// trajectory's unless the value gives its own (a faster trajectory is checked against its
+    /// own limit, not the thesis's 0.05 rad/s). Not validated: see [`PlanSettings::validate`].
+    pub fn from_json_value(value: serde_json::Value) -> Result<Self, serde_json::Error> {
+        let own_limit = value.get("validation").and_then(|v| v.get("max_velocity")).is_some();
+        let mut settings: PlanSettings = serde_json::from_value(value)?;
+        if !own_limit {
+            settings.validation.max_velocity = settings.motion.trajectory.max_velocity;
+        }
+        Ok(settings)
+    }
+
     /// Checks every stage's settings (the first bad value, by its path, e.g.
     /// `motion.arc.safety_distance`).
     pub fn validate(&self) -> Result<(), PlanError> {
@@ -54,11 +67,22 @@ fn non_negative(path: &str, x: f64) -> Result<(), PlanError> {
     }
 }
 
-fn at_least(path: &str, n: usize, least: usize) -> Result<(), PlanError> {
-    if n >= least {
+/// In `least..=most`: a count past `most` would only exhaust memory or time (a million
+/// control points, a billion iterations), so it is a typo, not a wish.
+fn within(path: &str, n: usize, least: usize, most: usize) -> Result<(), PlanError> {
+    if (least..=most).contains(&n) {
         Ok(())
     } else {
-        Err(invalid(path, n, &format!("at least {least}")))
+        Err(invalid(path, n, &format!("between {least} and {most}")))
+    }
+}
+
+/// Finite and at least `least`.
+fn at_least_real(path: &str, x: f64, least: f64) -> Result<(), PlanError> {
+    if x.is_finite() && x >= least {
+        Ok(())
+    } else {
+        Err(invalid(path, x, &format!("a number of at least {least}")))
     }
 }
 
@@ -73,7 +97,7 @@ fn acute(path: &str, deg: f64) -> Result<(), PlanError> {
 
 impl KeyFrameSettings {
     /// Checks the values (weights and margins finite and non-negative, tolerances and rates
-    /// positive, at least three friction-cone facets).
+    /// positive, 3–64 friction-cone facets, at most 100 000 iterations).
     pub fn validate(&self) -> Result<(), PlanError> {
         positive("keyframes.weight", self.weight)?;
         positive("keyframes.learning_rate", self.learning_rate)?;
@@ -85,18 +109,20 @@ impl KeyFrameSettings {
         non_negative("keyframes.com_weight", self.com_weight)?;
         non_negative("keyframes.demonstration_weight", self.demonstration_weight)?;
         acute("keyframes.support_angle_deg", self.support_angle_deg)?;
-        at_least("keyframes.cone_facets", self.cone_facets, 3)
+        within("keyframes.max_iterations", self.max_iterations, 0, 100_000)?;
+        within("keyframes.cone_facets", self.cone_facets, 3, 64)
     }
 }
 
 impl ArcSettings {
-    /// Checks the values (heights and distances non-negative, at least two control points,
-    /// a positive spacing).
+    /// Checks the values (heights and distances non-negative, 2–1000 control points, a
+    /// spacing of at least 1 mm, at most 100 offset rounds).
     pub fn validate(&self) -> Result<(), PlanError> {
         non_negative("motion.arc.safety_height", self.safety_height)?;
         non_negative("motion.arc.safety_distance", self.safety_distance)?;
-        at_least("motion.arc.min_control_points", self.min_control_points, 2)?;
-        positive("motion.arc.max_spacing", self.max_spacing)
+        within("motion.arc.min_control_points", self.min_control_points, 2, 1000)?;
+        at_least_real("motion.arc.max_spacing", self.max_spacing, 1e-3)?;
+        within("motion.arc.max_offset_rounds", self.max_offset_rounds, 0, 100)
     }
 }
 
@@ -112,10 +138,15 @@ impl MotionSettings {
         positive("motion.path_weight", self.path_weight)?;
         non_negative("motion.free_clearance", self.free_clearance)?;
         positive("motion.max_joint_step", self.max_joint_step)?;
-        at_least("motion.pelvis_iterations", self.pelvis_iterations, 1)?;
+        within("motion.pelvis_iterations", self.pelvis_iterations, 1, 1000)?;
         positive("motion.ik_tolerance", self.ik_tolerance)?;
         positive("motion.hold_tolerance", self.hold_tolerance)?;
-        at_least("motion.ik_max_iterations", self.ik_max_iterations, 1)?;
+        within("motion.ik_max_iterations", self.ik_max_iterations, 1, 100_000)?;
+        positive("motion.trajectory.max_velocity", self.trajectory.max_velocity)?;
+        positive(
+            "motion.trajectory.min_segment_duration",
+            self.trajectory.min_segment_duration,
+        )?;
         self.trajectory
             .validate()
             .map_err(|e| PlanError::Invalid(format!("motion.trajectory: {e}")))
@@ -123,9 +154,13 @@ impl MotionSettings {
 }
 
 impl ValidationSettings {
-    /// Checks the values (rate and velocity limit positive, tolerances non-negative).
+    /// Checks the values (rate positive and at most 10 kHz, velocity limit positive,
+    /// tolerances non-negative).
     pub fn validate(&self) -> Result<(), PlanError> {
         positive("validation.rate_hz", self.rate_hz)?;
+        if self.rate_hz > 1e4 {
+            return Err(invalid("validation.rate_hz", self.rate_hz, "at most 10000 Hz"));
+        }
         positive("validation.max_velocity", self.max_velocity)?;
         non_negative("validation.max_contact_slip", self.max_contact_slip)?;
         non_negative("validation.contact_penetration", self.contact_penetration)?;

@@ -17,32 +17,96 @@ fn a_partial_file_keeps_every_other_default() {
 }
 
 #[test]
+fn the_validation_limit_follows_the_trajectory_unless_given() {
+    let read = |text: &str| PlanSettings::from_json_value(serde_json::from_str(text).unwrap()).unwrap();
+    let fast = read(r#"{"motion": {"trajectory": {"max_velocity": 0.1}}}"#);
+    assert_eq!(fast.validation.max_velocity, 0.1);
+    let own = read(r#"{"motion": {"trajectory": {"max_velocity": 0.1}}, "validation": {"max_velocity": 0.05}}"#);
+    assert_eq!(own.validation.max_velocity, 0.05);
+    assert_eq!(read("{}"), PlanSettings::default());
+    let typo = serde_json::from_str(r#"{"motion": {"trajectry": {}}}"#).unwrap();
+    assert!(PlanSettings::from_json_value(typo).is_err());
+}
+
+#[test]
 fn bad_values_are_named_and_refused_by_the_stages() {
     type Spoil = fn(&mut PlanSettings);
-    let cases: [(&str, Spoil); 8] = [
-        ("keyframes.learning_rate", |s| s.keyframes.learning_rate = 0.0),
-        ("keyframes.clearance", |s| s.keyframes.clearance = f64::NAN),
-        ("keyframes.support_angle_deg", |s| s.keyframes.support_angle_deg = 90.0),
-        ("motion.arc.min_control_points", |s| s.motion.arc.min_control_points = 1),
-        ("motion.free_clearance", |s| s.motion.free_clearance = -1e-3),
-        ("motion.ik_max_iterations", |s| s.motion.ik_max_iterations = 0),
-        ("motion.trajectory", |s| {
+    // Each case: the path its error must name (the key as a file spells it), and what it must
+    // say the value should be.
+    let cases: [(&str, &str, Spoil); 15] = [
+        ("keyframes.learning_rate", "positive", |s| {
+            s.keyframes.learning_rate = 0.0
+        }),
+        ("keyframes.clearance", "non-negative", |s| {
+            s.keyframes.clearance = f64::NAN
+        }),
+        ("keyframes.support_angle_deg", "between 0 and 90", |s| {
+            s.keyframes.support_angle_deg = 90.0
+        }),
+        ("keyframes.cone_facets", "between 3 and 64", |s| {
+            s.keyframes.cone_facets = 1_000_000
+        }),
+        ("keyframes.max_iterations", "between 0 and 100000", |s| {
+            s.keyframes.max_iterations = usize::MAX
+        }),
+        ("motion.arc.min_control_points", "between 2 and 1000", |s| {
+            s.motion.arc.min_control_points = 1
+        }),
+        ("motion.arc.min_control_points", "between 2 and 1000", |s| {
+            s.motion.arc.min_control_points = 1_000_000_000_000_000_000
+        }),
+        ("motion.arc.max_spacing", "at least 0.001", |s| {
+            s.motion.arc.max_spacing = 1e-300
+        }),
+        ("motion.arc.max_offset_rounds", "between 0 and 100", |s| {
+            s.motion.arc.max_offset_rounds = 1 << 40
+        }),
+        ("motion.free_clearance", "non-negative", |s| {
+            s.motion.free_clearance = -1e-3
+        }),
+        ("motion.ik_max_iterations", "between 1 and 100000", |s| {
+            s.motion.ik_max_iterations = 0
+        }),
+        ("motion.trajectory.min_segment_duration", "positive", |s| {
             s.motion.trajectory.min_segment_duration = f64::INFINITY
         }),
-        ("validation.max_contact_slip", |s| s.validation.max_contact_slip = -0.1),
+        ("motion.trajectory.max_velocity", "positive", |s| {
+            s.motion.trajectory.max_velocity = 0.0
+        }),
+        ("validation.max_contact_slip", "non-negative", |s| {
+            s.validation.max_contact_slip = -0.1
+        }),
+        ("validation.rate_hz", "at most 10000", |s| s.validation.rate_hz = 1e9),
     ];
     let robot = mcplan_robot::builtin("coman").unwrap();
     let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
-    for (path, spoil) in cases {
+    // The defaults pass every stage's check (so a refusal below is the spoiled value's).
+    let defaults = PlanSettings::default();
+    defaults.validate().unwrap();
+    KeyFramePlanner::new(&robot, &scene, defaults.keyframes).unwrap();
+    MotionPlanner::new(&robot, &scene, defaults.motion).unwrap();
+    for (path, must, spoil) in cases {
         let mut s = PlanSettings::default();
         spoil(&mut s);
         let e = s.validate().unwrap_err().to_string();
-        assert!(e.contains(path), "{path}: {e}");
+        assert!(e.contains(&format!("setting {path} must be")), "{path}: {e}");
+        assert!(e.contains(must), "{path}: {e}");
         if path.starts_with("keyframes") {
-            assert!(KeyFramePlanner::new(&robot, &scene, s.keyframes).is_err(), "{path}");
+            let e = KeyFramePlanner::new(&robot, &scene, s.keyframes)
+                .err()
+                .expect(path)
+                .to_string();
+            assert!(e.contains(path), "{path}: {e}");
         }
         if path.starts_with("motion") {
-            assert!(MotionPlanner::new(&robot, &scene, s.motion).is_err(), "{path}");
+            let e = MotionPlanner::new(&robot, &scene, s.motion)
+                .err()
+                .expect(path)
+                .to_string();
+            assert!(e.contains(path), "{path}: {e}");
+        }
+        if path.starts_with("validation") {
+            assert!(s.validation.validate().is_err(), "{path}");
         }
     }
 }

@@ -141,6 +141,18 @@ impl SimulationReport {
     /// only), then the joints under their model names, as `trajectory.csv` names them. With
     /// the planned `trajectory.csv` beside it, a replay or a plot compares the two directly.
     pub fn write_configurations_csv(&self, model: &Model, out: &mut impl Write) -> std::io::Result<()> {
+        // A report read back from simulation.json has no configurations (they are not kept
+        // there): refuse rather than write a header alone.
+        if self.configurations.len() != self.series.time.len() {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!(
+                    "the report holds {} configurations for {} samples (one read back from JSON has none)",
+                    self.configurations.len(),
+                    self.series.time.len()
+                ),
+            ));
+        }
         let mut header = vec!["time".to_string()];
         if model.is_floating() {
             header.extend(["base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw"].map(String::from));

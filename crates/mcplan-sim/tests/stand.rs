@@ -59,6 +59,13 @@ fn home_posture_held_for_five_seconds_stands_on_both_feet() {
     );
     let back: mcplan_sim::SimulationReport = serde_json::from_str(&r.to_json()).unwrap();
     assert_eq!(back.contacts, r.contacts);
+    // The configurations are not in the JSON: read back, the report refuses to write a CSV of
+    // a header alone; the simulated one writes a row per sample.
+    let mut csv = Vec::new();
+    let e = back.write_configurations_csv(&robot.model, &mut csv).unwrap_err();
+    assert!(e.to_string().contains("0 configurations"), "{e}");
+    r.write_configurations_csv(&robot.model, &mut csv).unwrap();
+    assert_eq!(String::from_utf8(csv).unwrap().lines().count(), r.series.time.len() + 1);
 }
 
 #[test]

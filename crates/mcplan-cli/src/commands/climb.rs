@@ -341,12 +341,8 @@ fn plan_settings(o: &Options) -> Result<PlanSettings> {
     let settings = match o.plan_settings {
         Some(path) => {
             let value: serde_json::Value = crate::io::read_json(path, "plan settings")?;
-            let own_limit = value.get("validation").and_then(|v| v.get("max_velocity")).is_some();
-            let mut settings: PlanSettings = serde_json::from_value(value)
+            let settings = PlanSettings::from_json_value(value)
                 .with_context(|| format!("plan settings {} is not valid", path.display()))?;
-            if !own_limit {
-                settings.validation.max_velocity = settings.motion.trajectory.max_velocity;
-            }
             settings
                 .validate()
                 .with_context(|| format!("plan settings {}", path.display()))?;
