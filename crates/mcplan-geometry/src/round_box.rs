@@ -5,17 +5,18 @@
 //! and with EPA when the two overlap, which can fail on an overlap ("penetration depth solver
 //! failed"); here it is exact and cannot fail.
 //!
-//! With the capsule's core segment `x(t) = p₀ + t (p₁ − p₀)`, `t ∈ [0, 1]`, in the box frame and
-//! `sd` the box's signed distance (negative inside), the shapes' signed distance is
-//! `min_t sd(x(t)) − r`. `sd` is convex, so this is a one-dimensional convex minimisation, and
-//! its pieces are simple:
-//! - outside the box, `sd²` is, between the `t` where a coordinate crosses a face plane, a
-//!   quadratic in `t` (the sum of the squared excesses of the coordinates past their faces);
-//! - inside it, `sd = maxᵢ (|xᵢ| − hᵢ)` is piecewise linear, least at a crossing of two of its
-//!   pieces, a zero of a coordinate, or where the segment enters or leaves the box.
-//!
-//! Where the minimum is flat (a capsule lying along a face), the witness is the middle of the
-//! flat stretch, so it moves smoothly with the shapes.
+//! With the capsule's core segment `x(t) = p₀ + t (p₁ − p₀)`, `t ∈ [0, 1]`, in the box frame,
+//! the shapes' signed distance is the core's signed distance to the box less the radius r.
+//! - **Core apart from the box**: the distance is `min_t sd(x(t))`, `sd` the box's distance.
+//!   Between the `t` where a coordinate crosses a face plane, `sd²` is a quadratic in `t` (the
+//!   sum of the squared excesses of the coordinates past their faces), so the minimum is the
+//!   least of a few clamped vertices. Where it is flat (a capsule lying along a face) the
+//!   witness is the middle of the flat stretch, so it moves smoothly with the shapes.
+//! - **Core in the box**: the penetration depth, the least translation that separates the
+//!   core from the box, by separating axes: for a segment and a box the candidates are the
+//!   box's three face normals and the cross products of its three edge directions with the
+//!   segment. The witness on the core is where the core, moved out by the depth, touches the
+//!   box (by the first case), so the distance's gradient `n·(v_b − v_a)` is that of the depth.
 
 use crate::Proximity;
 use mcplan_model::math::{Iso3, Real, Vec3};
@@ -35,24 +36,34 @@ pub(crate) fn round_box(
     let p0 = pose_b.inverse_transform_vector(&(centre - axis - pose_b.translation.vector));
     let p1 = pose_b.inverse_transform_vector(&(centre + axis - pose_b.translation.vector));
     let d = p1 - p0;
-    let t = deepest_point(&p0, &d, half);
-    let x = p0 + t * d;
-    let outside = Vec3::from_fn(|i, _| x[i].clamp(-half[i], half[i]));
-    let gap = outside - x;
-    let len = gap.norm();
-    let (core_distance, on_box, normal) = if len > 1e-12 {
-        (len, outside, gap / len)
-    } else {
-        // Inside: out through the nearest face.
-        let i = (0..3)
-            .max_by(|&i, &j| (x[i].abs() - half[i]).total_cmp(&(x[j].abs() - half[j])))
-            .unwrap_or(0);
-        let s = if x[i] < 0.0 { -1.0 } else { 1.0 };
-        let mut on_box = x;
-        on_box[i] = s * half[i];
-        let mut normal = Vec3::zeros();
-        normal[i] = -s;
-        (x[i].abs() - half[i], on_box, normal)
+    let (core_distance, x, on_box, normal) = match clip(&p0, &d, half) {
+        Clip::Apart(breaks) => {
+            let t = outside_minimum(&p0, &d, half, breaks.as_slice());
+            let x = p0 + t * d;
+            let on_box = Vec3::from_fn(|i, _| x[i].clamp(-half[i], half[i]));
+            let gap = on_box - x;
+            let len = gap.norm();
+            // Touching to rounding: into the face the point is on (or nearest to).
+            let normal = if len > 0.0 {
+                gap / len
+            } else {
+                -nearest_face_normal(&x, half)
+            };
+            (len, x, on_box, normal)
+        }
+        Clip::Meets(enter, leave) => {
+            let (depth, escape) = penetration(&p0, &d, half);
+            // Where the core, moved out along `escape` by the depth (and a hair more, to be
+            // apart), touches the box.
+            let out = (depth + 1e-12 * (1.0 + depth)) * escape;
+            let t = match clip(&(p0 + out), &d, half) {
+                Clip::Apart(breaks) => outside_minimum(&(p0 + out), &d, half, breaks.as_slice()),
+                // Rounding kept it in: the middle of the stretch inside.
+                Clip::Meets(..) => 0.5 * (enter + leave),
+            };
+            let x = p0 + t * d;
+            (-depth, x, x + depth * escape, -escape)
+        }
     };
     let distance = core_distance - radius;
     if distance > max_distance {
@@ -68,27 +79,40 @@ pub(crate) fn round_box(
     })
 }
 
-/// Signed distance of `x` to the box `half` (negative inside).
-fn signed_distance(x: &Vec3, half: &Vec3) -> Real {
-    let excess = Vec3::from_fn(|i, _| x[i].abs() - half[i]);
-    let outside = Vec3::from_fn(|i, _| excess[i].max(0.0)).norm();
-    if outside > 0.0 { outside } else { excess.max() }
+/// Up to 8 sorted break points of `t`.
+struct Breaks {
+    t: [Real; 8],
+    n: usize,
 }
 
-/// The `t ∈ [0, 1]` minimising `sd(p₀ + t d)`, the middle of the minimisers where they form
-/// a stretch.
-fn deepest_point(p0: &Vec3, d: &Vec3, half: &Vec3) -> Real {
-    if d.norm_squared() == 0.0 {
-        return 0.0;
+impl Breaks {
+    fn as_slice(&self) -> &[Real] {
+        &self.t[..self.n]
     }
-    // Where each coordinate crosses its two face planes, and the segment's stretch inside
-    // the box (slab clipping).
-    let mut breaks: Vec<Real> = Vec::with_capacity(8);
+}
+
+/// Whether the segment `p₀ + t d`, `t ∈ [0, 1]`, meets the box.
+enum Clip {
+    /// It misses: the `t` where a coordinate crosses a face plane, with 0 and 1, sorted.
+    Apart(Breaks),
+    /// It meets it on `[enter, leave]`.
+    Meets(Real, Real),
+}
+
+/// Slab clipping of the segment against the box, with the face-plane crossings on the way.
+fn clip(p0: &Vec3, d: &Vec3, half: &Vec3) -> Clip {
+    // Fixed arrays: this runs in every clearance row of the IK.
+    let mut breaks = Breaks { t: [0.0; 8], n: 0 };
     let (mut enter, mut leave) = (0.0f64, 1.0f64);
     for i in 0..3 {
         if d[i] != 0.0 {
             let (a, b) = ((-half[i] - p0[i]) / d[i], (half[i] - p0[i]) / d[i]);
-            breaks.extend([a, b].into_iter().filter(|t| *t > 0.0 && *t < 1.0));
+            for t in [a, b] {
+                if t > 0.0 && t < 1.0 {
+                    breaks.t[breaks.n] = t;
+                    breaks.n += 1;
+                }
+            }
             enter = enter.max(a.min(b));
             leave = leave.min(a.max(b));
         } else if p0[i].abs() > half[i] {
@@ -96,45 +120,97 @@ fn deepest_point(p0: &Vec3, d: &Vec3, half: &Vec3) -> Real {
         }
     }
     if enter <= leave {
-        inside_minimum(p0, d, half, enter, leave)
-    } else {
-        breaks.extend([0.0, 1.0]);
-        breaks.sort_by(Real::total_cmp);
-        outside_minimum(p0, d, half, &breaks)
+        return Clip::Meets(enter, leave);
     }
+    breaks.t[breaks.n] = 0.0;
+    breaks.t[breaks.n + 1] = 1.0;
+    breaks.n += 2;
+    breaks.t[..breaks.n].sort_by(Real::total_cmp);
+    Clip::Apart(breaks)
 }
 
-/// The segment meets the box on `[enter, leave]`, where `sd = maxᵢ (|xᵢ| − hᵢ)`.
-fn inside_minimum(p0: &Vec3, d: &Vec3, half: &Vec3, enter: Real, leave: Real) -> Real {
-    let mut candidates: Vec<Real> = vec![enter, leave];
-    for i in 0..3 {
-        if d[i] != 0.0 {
-            candidates.push(-p0[i] / d[i]);
+/// Penetration depth of the segment `p₀ + t d` in the box, and the unit direction that moves
+/// the segment out by it: the separating axis of least overlap among the face normals and the
+/// edge–segment cross products (for two convex polytopes these are all the face normals of
+/// their Minkowski difference, so the least overlap is the depth).
+fn penetration(p0: &Vec3, d: &Vec3, half: &Vec3) -> (Real, Vec3) {
+    let p1 = p0 + d;
+    let mut best = (Real::INFINITY, Vec3::z());
+    let mut try_axis = |u: Vec3| {
+        let (s0, s1) = (u.dot(p0), u.dot(&p1));
+        let r = half.x * u.x.abs() + half.y * u.y.abs() + half.z * u.z.abs();
+        // Out along +u: the lowest point must rise to r; out along −u: the highest fall to −r.
+        let (up, down) = (r - s0.min(s1), s0.max(s1) + r);
+        let (depth, escape) = if up <= down { (up, u) } else { (down, -u) };
+        // Strictly less: ties keep the earlier axis, the faces' (listed first).
+        if depth < best.0 {
+            best = (depth, escape);
         }
-        for j in (i + 1)..3 {
-            // |xᵢ| − hᵢ = |xⱼ| − hⱼ with each sign choice: sᵢ xᵢ − hᵢ = sⱼ xⱼ − hⱼ.
-            for (si, sj) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
-                let slope = si * d[i] - sj * d[j];
-                if slope != 0.0 {
-                    candidates.push((half[i] - half[j] - si * p0[i] + sj * p0[j]) / slope);
-                }
-            }
+    };
+    for i in 0..3 {
+        let mut e = Vec3::zeros();
+        e[i] = 1.0;
+        try_axis(e);
+    }
+    let scale = d.norm();
+    for i in 0..3 {
+        let mut e = Vec3::zeros();
+        e[i] = 1.0;
+        let c = e.cross(d);
+        let n = c.norm();
+        // An edge (nearly) parallel to the segment adds no axis the faces do not give.
+        if n > 1e-9 * scale {
+            try_axis(c / n);
         }
     }
-    let value = |t: Real| signed_distance(&(p0 + t * d), half);
-    let inside: Vec<Real> = candidates
-        .into_iter()
-        .filter(|t| t.is_finite())
-        .map(|t| t.clamp(enter, leave))
-        .collect();
-    let best = inside.iter().map(|&t| value(t)).fold(Real::INFINITY, Real::min);
-    // A flat minimum (a segment parallel to the nearest face): its middle.
-    let tol = 1e-12 * (1.0 + best.abs());
-    let flat = inside.iter().filter(|&&t| value(t) <= best + tol);
-    let (lo, hi) = flat.fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), &t| {
-        (lo.min(t), hi.max(t))
-    });
-    0.5 * (lo + hi)
+    best
+}
+
+/// The outward normal of the face nearest to `x` (on or inside the box).
+fn nearest_face_normal(x: &Vec3, half: &Vec3) -> Vec3 {
+    let i = (0..3)
+        .max_by(|&i, &j| (x[i].abs() - half[i]).total_cmp(&(x[j].abs() - half[j])))
+        .unwrap_or(0);
+    let mut n = Vec3::zeros();
+    n[i] = if x[i] < 0.0 { -1.0 } else { 1.0 };
+    n
+}
+
+/// `q(t) = a t² + b t + c`, the squared distance over one piece of the segment.
+#[derive(Clone, Copy, Default)]
+struct Quadratic {
+    a: Real,
+    b: Real,
+    c: Real,
+}
+
+impl Quadratic {
+    fn at(&self, t: Real) -> Real {
+        (self.a * t + self.b) * t + self.c
+    }
+
+    /// Where on `[lo, hi]` q is least, and its value there: a stretch `(lo, hi)` where q is
+    /// flat to rounding (a capsule along a face, even one tilted off its plane by rounding),
+    /// else one point (q is convex: `a ≥ 0`).
+    fn minimum(&self, lo: Real, hi: Real) -> (Real, Real, Real) {
+        let (q_lo, q_hi) = (self.at(lo), self.at(hi));
+        let t = if self.a > 0.0 {
+            (-self.b / (2.0 * self.a)).clamp(lo, hi)
+        } else if q_lo <= q_hi {
+            lo
+        } else {
+            hi
+        };
+        let v = self.at(t).min(q_lo).min(q_hi).max(0.0);
+        // The rounding of q's terms (t ∈ [0, 1]), with room for a direction tilted by rounding
+        // off a face's plane (the rotations of forward kinematics, ~1e-16).
+        let rounding = 1e-13 * (self.c.abs() + self.a + self.b.abs() + 1e-12);
+        if q_lo.max(q_hi) - v <= rounding {
+            (lo, hi, v)
+        } else {
+            (t, t, v)
+        }
+    }
 }
 
 /// The segment misses the box: between consecutive `breaks` (sorted, 0 and 1 included)
@@ -149,7 +225,7 @@ fn outside_minimum(p0: &Vec3, d: &Vec3, half: &Vec3, breaks: &[Real]) -> Real {
         }
         // Which side of its faces each coordinate is on over (a, b), from the middle.
         let mid = p0 + 0.5 * (a + b) * d;
-        let (mut qa, mut qb, mut qc) = (0.0, 0.0, 0.0);
+        let mut q = Quadratic::default();
         for i in 0..3 {
             let face = if mid[i] > half[i] {
                 half[i]
@@ -160,24 +236,14 @@ fn outside_minimum(p0: &Vec3, d: &Vec3, half: &Vec3, breaks: &[Real]) -> Real {
             };
             // (p0ᵢ + t dᵢ − face)²
             let e = p0[i] - face;
-            qa += d[i] * d[i];
-            qb += 2.0 * e * d[i];
-            qc += e * e;
+            q.a += d[i] * d[i];
+            q.b += 2.0 * e * d[i];
+            q.c += e * e;
         }
-        let (t_lo, t_hi) = if qa > 0.0 {
-            let t = (-qb / (2.0 * qa)).clamp(a, b);
-            (t, t)
-        } else if qb > 0.0 {
-            (a, a)
-        } else if qb < 0.0 {
-            (b, b)
-        } else {
-            (a, b)
-        };
-        let value = |t: Real| qa * t * t + qb * t + qc;
-        let v = value(t_lo).min(value(t_hi)).max(0.0);
-        // Squared distances: equal to rounding.
-        let tol = 1e-9 * best.min(v) + 1e-24;
+        let (t_lo, t_hi, v) = q.minimum(a, b);
+        // Squared distances equal to rounding: one stretch of minimisers (`sd` is convex along
+        // the segment), witnessed at its middle.
+        let tol = 1e-12 * best.min(v) + 1e-24;
         if v < best - tol {
             best = v;
             (lo, hi) = (t_lo, t_hi);

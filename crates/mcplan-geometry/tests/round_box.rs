@@ -104,9 +104,13 @@ proptest! {
             - radius;
         let spacing = (c1 - c0).norm() / n as f64;
         prop_assert!(p.distance <= sampled + 1e-12, "{} > sampled {}", p.distance, sampled);
-        prop_assert!(p.distance >= sampled - 0.5 * spacing - 1e-12, "{} < sampled {}", p.distance, sampled);
-        // Against parry: equal (to parry's tolerance) when the cores are apart; when the core itself is inside, ours
-        // is the depth of the core's deepest point, a lower bound on the translational depth.
+        let core_inside = sampled + radius < 0.0;
+        if !core_inside {
+            prop_assert!(p.distance >= sampled - 0.5 * spacing - 1e-12, "{} < sampled {}", p.distance, sampled);
+        }
+        // Against parry: equal to parry's tolerance, apart or overlapping. (The sampling above
+        // bounds the depth from below only when the core is inside: the least separating
+        // translation is at least the deepest point's depth.)
         let round: Box<dyn Shape> = if half_length == 0.0 {
             Box::new(Ball::new(radius))
         } else {
@@ -118,13 +122,17 @@ proptest! {
             let t = p.translation.vector;
             Pose::from_parts(Vector::new(t.x, t.y, t.z), Rotation::from_xyzw(c[0], c[1], c[2], c[3]).normalize())
         };
+        // (Where parry's EPA fails on an overlap there is nothing to compare: the sampling above
+        // still checks ours.)
         if let Ok(Some(c)) = query::contact(&to_parry(&pose_a), &*round, &to_parry(&pose_b), &Cuboid::new(Vector::new(half.x, half.y, half.z)), 10.0) {
             if p.distance + radius > 1e-6 {
                 // Ours is a distance reached at a point of the core, so never below the true
                 // one; parry's GJK stops within its tolerance (~1e-5 m) above it.
                 prop_assert!(p.distance <= c.dist + 1e-9 && c.dist - p.distance < 1e-4, "parry {} vs {}", c.dist, p.distance);
             } else {
-                prop_assert!(-p.distance <= -c.dist + 1e-6, "depth {} deeper than parry's {}", -p.distance, -c.dist);
+                // The core in the box: both are the least separating translation (EPA to its
+                // tolerance, ~1e-5 m).
+                prop_assert!((p.distance - c.dist).abs() < 1e-4, "depth {} vs parry's {}", -p.distance, -c.dist);
             }
         }
     }
@@ -142,4 +150,68 @@ fn a_capsule_lying_on_a_face_is_witnessed_at_the_middle_of_its_overlap() {
     // The overlap of core x ∈ [0, 0.4] with the box's x ∈ [−0.2, 0.2] is [0, 0.2].
     assert!((p.point_b - Vec3::new(0.1, 0.0, 0.1)).norm() < 1e-12, "{:?}", p.point_b);
     assert!((p.normal + Vec3::z()).norm() < 1e-12);
+}
+
+/// A capsule along a face but tilted off its plane by rounding (as forward kinematics leaves
+/// it) is witnessed at the same middle: not at whichever end the sign of the tilt picks.
+#[test]
+fn a_capsule_tilted_by_rounding_is_witnessed_at_the_same_middle() {
+    let half = Vec3::new(0.2, 0.2, 0.1);
+    for tilt in [-1e-15, -3e-16, -1e-16, 1e-16, 3e-16, 1e-15] {
+        let along_x = Rot3::from_axis_angle(&Vec3::y_axis(), tilt)
+            * Rot3::from_axis_angle(&Vec3::x_axis(), tilt)
+            * Rot3::from_axis_angle(&Vec3::y_axis(), std::f64::consts::FRAC_PI_2);
+        let pose = iso(Vec3::new(0.2, 0.0, 0.1 + 0.05 + 0.02), along_x);
+        let (p, _) = query_pair((pose, 0.05, 0.2), (Iso3::identity(), half));
+        let p = p.unwrap();
+        assert!((p.distance - 0.02).abs() < 1e-12, "tilt {tilt}: {}", p.distance);
+        assert!(
+            (p.point_b - Vec3::new(0.1, 0.0, 0.1)).norm() < 1e-9,
+            "tilt {tilt}: {:?}",
+            p.point_b
+        );
+    }
+}
+
+/// A core across a box's corner region is as deep as the least translation that separates it
+/// (along an edge–segment axis), not as deep as its deepest point below a face.
+#[test]
+fn a_core_across_the_box_is_as_deep_as_its_least_separating_translation() {
+    let half = Vec3::new(1.0, 1.0, 3.0);
+    // Along the diagonal of the xy square, through the centre of a tall box: the deepest point
+    // (the centre) is 1 below the side faces, but the core leaves only by √2, along (±1, ∓1, 0).
+    let diagonal = Rot3::rotation_between(&Vec3::z(), &Vec3::new(1.0, 1.0, 0.0)).unwrap();
+    let half_length = 0.9 * 2f64.sqrt();
+    let (p, q) = query_pair(
+        (iso(Vec3::zeros(), diagonal), 0.1, half_length),
+        (Iso3::identity(), half),
+    );
+    let (p, q) = (p.unwrap(), q.unwrap());
+    assert!((p.distance + 2f64.sqrt() + 0.1).abs() < 1e-12, "{}", p.distance);
+    assert!((q.distance - p.distance).abs() < 1e-12);
+    assert!(
+        p.normal.z.abs() < 1e-12 && (p.normal.x + p.normal.y).abs() < 1e-12,
+        "{:?}",
+        p.normal
+    );
+    // Witnessed at the core's middle against a box edge along z.
+    assert!(
+        (p.point_b.x.abs() - 1.0).abs() < 1e-9 && (p.point_b.y.abs() - 1.0).abs() < 1e-9,
+        "{:?}",
+        p.point_b
+    );
+    assert!(((p.point_b - p.point_a) - p.distance * p.normal).norm() < 1e-9);
+    // A point (sphere centre) inside: the nearest face, by the depth below it.
+    let (p, _) = query_pair(
+        (iso(Vec3::new(0.7, 0.2, -0.1), Rot3::identity()), 0.1, 0.0),
+        (Iso3::identity(), half),
+    );
+    let p = p.unwrap();
+    assert!((p.distance + 0.3 + 0.1).abs() < 1e-12, "{}", p.distance);
+    assert!((p.normal + Vec3::x()).norm() < 1e-12, "{:?}", p.normal);
+    assert!(
+        (p.point_b - Vec3::new(1.0, 0.2, -0.1)).norm() < 1e-12,
+        "{:?}",
+        p.point_b
+    );
 }

@@ -1148,7 +1148,7 @@ impl<'a> MotionPlanner<'a> {
         let deeper = |p: Result<Option<mcplan_geometry::Proximity>, _>, allowed: f64| match p {
             Ok(Some(p)) => -p.distance > allowed,
             Ok(None) => false,
-            // Too deep for parry's EPA to measure.
+            // Too deep for parry's EPA to measure (pairs not in closed form: meshes, boxes).
             Err(_) => true,
         };
         for (k, shape) in self.collisions.robot_shapes().iter().enumerate() {

@@ -311,7 +311,8 @@ pub fn validate(
             for o in 0..cm.obstacles().len() {
                 let (a, b) = (ShapeRef::Robot(RobotShapeId(s)), ShapeRef::Obstacle(ObstacleId(o)));
                 let what = || format!("{} / {}", shape.link, cm.obstacles()[o].name);
-                // A penetration too deep for parry's EPA to measure counts as a deep one.
+                // A penetration too deep for parry's EPA to measure counts as a deep one (pairs
+                // not in closed form: mesh hulls, boxes).
                 let p = match proximity(&cm, &kin, a, b, CHECKED_DISTANCE) {
                     Ok(Some(p)) => p,
                     Ok(None) => continue,
