@@ -196,6 +196,12 @@ fn a_plan_folder_is_simulated_and_its_results_written() {
         );
     }
     let home = &robot.home.as_slice()[robot.model.base_nq()..];
+    // The first row is the initial configuration, base and joints each in its named column
+    // (home's joint angles are distinct enough that a shuffled column would show).
+    let first = &rows[0];
+    let q0 = robot.home.as_slice();
+    let off = first[1..].iter().zip(q0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(off < 1e-3, "the first row is {off} from the initial configuration: {first:?}");
     let worst = last[8..]
         .iter()
         .zip(home)
