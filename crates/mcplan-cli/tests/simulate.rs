@@ -200,8 +200,15 @@ fn a_plan_folder_is_simulated_and_its_results_written() {
     // (home's joint angles are distinct enough that a shuffled column would show).
     let first = &rows[0];
     let q0 = robot.home.as_slice();
-    let off = first[1..].iter().zip(q0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-    assert!(off < 1e-3, "the first row is {off} from the initial configuration: {first:?}");
+    let off = first[1..]
+        .iter()
+        .zip(q0)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        off < 1e-3,
+        "the first row is {off} from the initial configuration: {first:?}"
+    );
     let worst = last[8..]
         .iter()
         .zip(home)
