@@ -16,7 +16,17 @@
 //!   core from the box, by separating axes: for a segment and a box the candidates are the
 //!   box's three face normals and the cross products of its three edge directions with the
 //!   segment. The witness on the core is where the core, moved out by the depth, touches the
-//!   box (by the first case), so the distance's gradient `n·(v_b − v_a)` is that of the depth.
+//!   box: its end lowest along the face normal (the middle of its stretch over the face when
+//!   it lies parallel to it), or its point nearest the box edge of an edge axis. So the
+//!   distance's gradient `n·(v_b − v_a)` is that of the depth.
+//!
+//! Known limit (review of 2026-12-24): flatness is judged on squared distances, to rounding of
+//! their terms, so on a very short piece beside an edge a slope of under a micrometre can pass
+//! for flat (distance off by up to ~3e-7 m), and a core within a millimetre of a face may be
+//! witnessed at an end of its flat stretch rather than its middle. Judging distances instead
+//! (tried) fixes both but moves the IK's witnesses on near-flat forearms and shanks enough to
+//! lengthen the thesis plan by 15 % (450 s, 382 postures) for the same simulated outcome, so
+//! it waits for multi-point rows on flat contacts.
 
 use crate::Proximity;
 use mcplan_model::math::{Iso3, Real, Vec3};
@@ -51,15 +61,11 @@ pub(crate) fn round_box(
             };
             (len, x, on_box, normal)
         }
-        Clip::Meets(enter, leave) => {
-            let (depth, escape) = penetration(&p0, &d, half);
-            // Where the core, moved out along `escape` by the depth (and a hair more, to be
-            // apart), touches the box.
-            let out = (depth + 1e-12 * (1.0 + depth)) * escape;
-            let t = match clip(&(p0 + out), &d, half) {
-                Clip::Apart(breaks) => outside_minimum(&(p0 + out), &d, half, breaks.as_slice()),
-                // Rounding kept it in: the middle of the stretch inside.
-                Clip::Meets(..) => 0.5 * (enter + leave),
+        Clip::Meets => {
+            let (depth, escape, axis) = penetration(&p0, &d, half);
+            let t = match axis {
+                Axis::Face(i) => face_contact(&p0, &d, half, i, &escape),
+                Axis::Edge(i) => edge_contact(&p0, &d, half, i, &escape),
             };
             let x = p0 + t * d;
             (-depth, x, x + depth * escape, -escape)
@@ -95,8 +101,8 @@ impl Breaks {
 enum Clip {
     /// It misses: the `t` where a coordinate crosses a face plane, with 0 and 1, sorted.
     Apart(Breaks),
-    /// It meets it on `[enter, leave]`.
-    Meets(Real, Real),
+    /// It meets it.
+    Meets,
 }
 
 /// Slab clipping of the segment against the box, with the face-plane crossings on the way.
@@ -120,7 +126,7 @@ fn clip(p0: &Vec3, d: &Vec3, half: &Vec3) -> Clip {
         }
     }
     if enter <= leave {
-        return Clip::Meets(enter, leave);
+        return Clip::Meets;
     }
     breaks.t[breaks.n] = 0.0;
     breaks.t[breaks.n + 1] = 1.0;
@@ -129,41 +135,100 @@ fn clip(p0: &Vec3, d: &Vec3, half: &Vec3) -> Clip {
     Clip::Apart(breaks)
 }
 
-/// Penetration depth of the segment `p₀ + t d` in the box, and the unit direction that moves
-/// the segment out by it: the separating axis of least overlap among the face normals and the
-/// edge–segment cross products (for two convex polytopes these are all the face normals of
-/// their Minkowski difference, so the least overlap is the depth).
-fn penetration(p0: &Vec3, d: &Vec3, half: &Vec3) -> (Real, Vec3) {
+/// The separating axis of a penetration: a face normal, or the cross product of the edge
+/// direction `e_i` with the segment.
+#[derive(Clone, Copy)]
+enum Axis {
+    Face(usize),
+    Edge(usize),
+}
+
+/// Penetration depth of the segment `p₀ + t d` in the box, the unit direction that moves the
+/// segment out by it, and its axis: the separating axis of least overlap among the face normals
+/// and the edge–segment cross products (for two convex polytopes these are all the face
+/// normals of their Minkowski difference, so the least overlap is the depth).
+fn penetration(p0: &Vec3, d: &Vec3, half: &Vec3) -> (Real, Vec3, Axis) {
     let p1 = p0 + d;
-    let mut best = (Real::INFINITY, Vec3::z());
-    let mut try_axis = |u: Vec3| {
+    let tol = ulps(p0, d, half);
+    let mut best = (Real::INFINITY, Vec3::z(), Axis::Face(2));
+    let mut try_axis = |u: Vec3, axis: Axis| {
         let (s0, s1) = (u.dot(p0), u.dot(&p1));
         let r = half.x * u.x.abs() + half.y * u.y.abs() + half.z * u.z.abs();
         // Out along +u: the lowest point must rise to r; out along −u: the highest fall to −r.
         let (up, down) = (r - s0.min(s1), s0.max(s1) + r);
         let (depth, escape) = if up <= down { (up, u) } else { (down, -u) };
-        // Strictly less: ties keep the earlier axis, the faces' (listed first).
-        if depth < best.0 {
-            best = (depth, escape);
+        // Less by more than rounding: ties keep the earlier axis, the faces' (listed first). An
+        // edge axis equal to a face normal (a segment in a coordinate plane) names no edge.
+        if depth < best.0 - tol {
+            best = (depth, escape, axis);
         }
     };
     for i in 0..3 {
-        let mut e = Vec3::zeros();
-        e[i] = 1.0;
-        try_axis(e);
+        try_axis(unit(i), Axis::Face(i));
     }
-    let scale = d.norm();
     for i in 0..3 {
-        let mut e = Vec3::zeros();
-        e[i] = 1.0;
-        let c = e.cross(d);
+        // Its components are ±d's, exact: only an edge exactly parallel to the segment has
+        // none (and adds no axis the faces do not give).
+        let c = unit(i).cross(d);
         let n = c.norm();
-        // An edge (nearly) parallel to the segment adds no axis the faces do not give.
-        if n > 1e-9 * scale {
-            try_axis(c / n);
+        if n > 0.0 {
+            try_axis(c / n, Axis::Edge(i));
         }
     }
     best
+}
+
+fn unit(i: usize) -> Vec3 {
+    let mut e = Vec3::zeros();
+    e[i] = 1.0;
+    e
+}
+
+/// Where on the core a face-axis penetration touches face `i` once moved out along `escape`:
+/// the core's lowest point along `escape`, an end (the facet of least depth holds the foot of
+/// the perpendicular, so that end lies within the face), or, with the core parallel to the
+/// face, the middle of its stretch over the face.
+fn face_contact(p0: &Vec3, d: &Vec3, half: &Vec3, i: usize, escape: &Vec3) -> Real {
+    // The stretch over the face: clipped by the other two slabs only.
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for j in (0..3).filter(|&j| j != i) {
+        if d[j] != 0.0 {
+            let (a, b) = ((-half[j] - p0[j]) / d[j], (half[j] - p0[j]) / d[j]);
+            lo = lo.max(a.min(b));
+            hi = hi.min(a.max(b));
+        }
+    }
+    if lo > hi {
+        // Rounding at a corner: the nearer end.
+        return if escape.dot(d) >= 0.0 { 0.0 } else { 1.0 };
+    }
+    let rise = escape.dot(d) * (hi - lo);
+    if rise.abs() <= ulps(p0, d, half) {
+        0.5 * (lo + hi)
+    } else if rise > 0.0 {
+        lo
+    } else {
+        hi
+    }
+}
+
+/// Where on the core an edge-axis penetration touches the box edge along `e_i` that is
+/// extreme along `escape`: the closest points of the core's line and the edge's.
+fn edge_contact(p0: &Vec3, d: &Vec3, half: &Vec3, i: usize, escape: &Vec3) -> Real {
+    let corner = Vec3::from_fn(|j, _| if j == i { 0.0 } else { half[j].copysign(escape[j]) });
+    let r = p0 - corner;
+    // min |r + t d − s e_i|: (d·d) t − dᵢ s = −d·r, dᵢ t − s = −rᵢ.
+    let denom = d.norm_squared() - d[i] * d[i];
+    if denom <= 0.0 {
+        return 0.5;
+    }
+    ((d[i] * r[i] - d.dot(&r)) / denom).clamp(0.0, 1.0)
+}
+
+/// A few units in the last place of the problem's lengths: distances that differ by less are
+/// equal to rounding.
+fn ulps(p0: &Vec3, d: &Vec3, half: &Vec3) -> Real {
+    16.0 * Real::EPSILON * (p0.amax() + d.amax() + half.amax())
 }
 
 /// The outward normal of the face nearest to `x` (on or inside the box).

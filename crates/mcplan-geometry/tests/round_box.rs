@@ -215,3 +215,40 @@ fn a_core_across_the_box_is_as_deep_as_its_least_separating_translation() {
         p.point_b
     );
 }
+
+/// A capsule of radius `r` around the core from `p0` to `p1`.
+fn core(p0: Vec3, p1: Vec3) -> (Iso3, f64) {
+    let d = p1 - p0;
+    let rot = Rot3::rotation_between(&Vec3::z(), &d).unwrap_or_else(Rot3::identity);
+    (iso(0.5 * (p0 + p1), rot), 0.5 * d.norm())
+}
+
+/// A core lying through a box, parallel to its top, in a coordinate plane (where the edge axes
+/// equal face normals) and tilted by rounding: as deep as it is below the top, witnessed at the
+/// middle of its stretch over the face (a case found by review; the witness was an end).
+#[test]
+fn a_core_lying_through_a_box_touches_at_the_middle_of_its_stretch() {
+    let r = 0.01;
+    let half = Vec3::new(0.2, 0.2, 0.1);
+    for (z, distance) in [(0.05, -0.05 - r), (0.02, -0.08 - r)] {
+        for tilt in [-1e-15, 0.0, 1e-15] {
+            let (pose, hl) = core(Vec3::new(-0.3, 0.0, z), Vec3::new(0.1, 0.0, z + tilt));
+            let p = query_pair((pose, r, hl), (Iso3::identity(), half)).0.unwrap();
+            assert!(
+                (p.distance - distance).abs() < 1e-12,
+                "z {z} tilt {tilt}: {}",
+                p.distance
+            );
+            assert!(
+                (p.point_b - Vec3::new(-0.05, 0.0, 0.1)).norm() < 1e-9,
+                "z {z} tilt {tilt}: {:?}",
+                p.point_b
+            );
+            assert!(
+                (p.normal + Vec3::z()).norm() < 1e-9,
+                "z {z} tilt {tilt}: {:?}",
+                p.normal
+            );
+        }
+    }
+}
