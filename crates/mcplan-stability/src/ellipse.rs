@@ -5,7 +5,9 @@
 //! is inscribed in the polygon. It is closed-form, follows the polygon under any affine map,
 //! and, being inscribed, certifies: a CoM inside the ellipse is inside the polygon. (A
 //! least-squares fit to the hull's vertices, the thesis's description, bulges out of the
-//! polygon between vertices and certifies nothing.)
+//! polygon between vertices and certifies nothing. `scripts/thesis_ellipse_check.py` measures a
+//! plan against both: on the thesis climb every transition's CoM is inside the least-squares
+//! ellipse, and one, where the second foot lifts, is outside this one.)
 
 use nalgebra::{Matrix2, Vector2};
 
