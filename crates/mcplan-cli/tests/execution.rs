@@ -1,7 +1,9 @@
 //! `mcplan climb` end to end, simulation included, at the thesis's three box heights: the
 //! executed climb (rapier, the thesis controllers at 1 kHz) must end on the box, not fallen,
 //! with every planned support held through the hand and forearm phases and the later ones
-//! brought back when they lift.
+//! brought back when they lift. And `mcplan sweep` executing a plan on a box 5 cm higher than
+//! planned. (All the suite's long simulations are in this one binary: its two tests run at once,
+//! five simulations on two cores, where separate binaries would leave a core idle in turn.)
 
 mod util;
 
@@ -93,4 +95,32 @@ fn the_thesis_climb_executes_in_simulation_at_0_25_0_275_and_0_31_m() {
             .collect()
     });
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// `mcplan sweep`: a box 5 cm higher than planned is reported honestly, whatever happens.
+#[test]
+fn a_box_five_centimetres_higher_than_planned_is_reported_honestly() {
+    let s = Sandbox::new();
+    let csv = s.path("sweep.csv");
+    let run = s.run(&[
+        "sweep",
+        "--box-offsets=0.05",
+        "--frictions",
+        "--start-offsets",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let table = run.ok();
+    assert!(table.contains("box +50 mm") && table.contains("as planned"), "{table}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2, "{text}");
+    for r in &rows {
+        assert_eq!(r.len(), 9, "{r:?}");
+        assert_eq!(r[2], "true", "planned: {r:?}");
+        // Whatever happens, it is said consistently: success, or a fall time or a reason.
+        let success = r[3] == "true";
+        assert!(success || !r[4].is_empty() || !r[8].is_empty(), "{r:?}");
+        assert!(r[7].parse::<f64>().unwrap() > 0.0, "{r:?}");
+    }
 }
