@@ -23,27 +23,11 @@ import json, os, subprocess, sys, tempfile, tomllib
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from author_demo import hull  # noqa: E402  (the convex hull, counter-clockwise)
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MCPLAN = os.path.join(ROOT, "target", "release", "mcplan")
-
-
-def hull(points):
-    """Convex hull, counter-clockwise (monotone chain)."""
-    pts = sorted(map(tuple, points))
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower, upper = [], []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
 
 
 def fit_ellipse(boundary):
@@ -133,7 +117,7 @@ def check(folder):
                     points.extend((np.array(fr["position"]) + r @ np.array(v))[:2] for v in corners)
             points = np.array(points)
             com = np.array(fk["com"][:2])
-            h = hull(points)
+            h = np.array(hull([tuple(p) for p in points]))
             if len(h) < 3:
                 continue
             boundary = np.array([a + s * (b - a) for a, b in zip(h, np.roll(h, -1, axis=0)) for s in np.linspace(0, 1, 50, endpoint=False)])

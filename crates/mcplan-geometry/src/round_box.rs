@@ -62,9 +62,10 @@ pub(crate) fn round_box(
             (len, x, on_box, normal)
         }
         Clip::Meets => {
-            let (depth, escape, axis) = penetration(&p0, &d, half);
+            let tol = ulps(&p0, &d, half);
+            let (depth, escape, axis) = penetration(&p0, &d, half, tol);
             let t = match axis {
-                Axis::Face(i) => face_contact(&p0, &d, half, i, &escape),
+                Axis::Face(i) => face_contact(&p0, &d, half, i, &escape, tol),
                 Axis::Edge(i) => edge_contact(&p0, &d, half, i, &escape),
             };
             let x = p0 + t * d;
@@ -105,6 +106,11 @@ enum Clip {
     Meets,
 }
 
+/// Where coordinate `i` of `p₀ + t d` crosses its two face planes (`dᵢ ≠ 0`), in either order.
+fn slab(p0: &Vec3, d: &Vec3, half: &Vec3, i: usize) -> (Real, Real) {
+    ((-half[i] - p0[i]) / d[i], (half[i] - p0[i]) / d[i])
+}
+
 /// Slab clipping of the segment against the box, with the face-plane crossings on the way.
 fn clip(p0: &Vec3, d: &Vec3, half: &Vec3) -> Clip {
     // Fixed arrays: this runs in every clearance row of the IK.
@@ -112,7 +118,7 @@ fn clip(p0: &Vec3, d: &Vec3, half: &Vec3) -> Clip {
     let (mut enter, mut leave) = (0.0f64, 1.0f64);
     for i in 0..3 {
         if d[i] != 0.0 {
-            let (a, b) = ((-half[i] - p0[i]) / d[i], (half[i] - p0[i]) / d[i]);
+            let (a, b) = slab(p0, d, half, i);
             for t in [a, b] {
                 if t > 0.0 && t < 1.0 {
                     breaks.t[breaks.n] = t;
@@ -147,9 +153,9 @@ enum Axis {
 /// segment out by it, and its axis: the separating axis of least overlap among the face normals
 /// and the edge–segment cross products (for two convex polytopes these are all the face
 /// normals of their Minkowski difference, so the least overlap is the depth).
-fn penetration(p0: &Vec3, d: &Vec3, half: &Vec3) -> (Real, Vec3, Axis) {
+/// Axes that beat the best by no more than `tol` do not replace it.
+fn penetration(p0: &Vec3, d: &Vec3, half: &Vec3, tol: Real) -> (Real, Vec3, Axis) {
     let p1 = p0 + d;
-    let tol = ulps(p0, d, half);
     let mut best = (Real::INFINITY, Vec3::z(), Axis::Face(2));
     let mut try_axis = |u: Vec3, axis: Axis| {
         let (s0, s1) = (u.dot(p0), u.dot(&p1));
@@ -187,13 +193,13 @@ fn unit(i: usize) -> Vec3 {
 /// Where on the core a face-axis penetration touches face `i` once moved out along `escape`:
 /// the core's lowest point along `escape`, an end (the facet of least depth holds the foot of
 /// the perpendicular, so that end lies within the face), or, with the core parallel to the
-/// face, the middle of its stretch over the face.
-fn face_contact(p0: &Vec3, d: &Vec3, half: &Vec3, i: usize, escape: &Vec3) -> Real {
+/// face (its rise over the stretch within `tol`), the middle of its stretch over the face.
+fn face_contact(p0: &Vec3, d: &Vec3, half: &Vec3, i: usize, escape: &Vec3, tol: Real) -> Real {
     // The stretch over the face: clipped by the other two slabs only.
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     for j in (0..3).filter(|&j| j != i) {
         if d[j] != 0.0 {
-            let (a, b) = ((-half[j] - p0[j]) / d[j], (half[j] - p0[j]) / d[j]);
+            let (a, b) = slab(p0, d, half, j);
             lo = lo.max(a.min(b));
             hi = hi.min(a.max(b));
         }
@@ -203,7 +209,7 @@ fn face_contact(p0: &Vec3, d: &Vec3, half: &Vec3, i: usize, escape: &Vec3) -> Re
         return if escape.dot(d) >= 0.0 { 0.0 } else { 1.0 };
     }
     let rise = escape.dot(d) * (hi - lo);
-    if rise.abs() <= ulps(p0, d, half) {
+    if rise.abs() <= tol {
         0.5 * (lo + hi)
     } else if rise > 0.0 {
         lo

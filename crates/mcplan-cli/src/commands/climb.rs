@@ -159,7 +159,7 @@ pub fn run(o: &Options) -> Result<String> {
     // A climb that fails from here on still shows its key-frame table (text output): which
     // states were skipped, and why, is what one needs to mend the demonstration.
     let scene_label = scene.name.clone().unwrap_or_else(|| scene_spec.to_string());
-    let with_keyframes = |error: anyhow::Error, start: &Instant| -> anyhow::Error {
+    let with_keyframes = |error: anyhow::Error| -> anyhow::Error {
         if json {
             return error;
         }
@@ -180,7 +180,7 @@ pub fn run(o: &Options) -> Result<String> {
         if let Some(dir) = out {
             write_plan(dir, &retargeted, &keyframes, None)?;
         }
-        return Err(with_keyframes(e, &start));
+        return Err(with_keyframes(e));
     }
     progress.set_message("transitions and collision-free motion");
     let plan = MotionPlanner::new(&robot, &scene, settings.motion)?.plan(&keyframes);
@@ -190,7 +190,7 @@ pub fn run(o: &Options) -> Result<String> {
         Ok(p) => p,
         Err(e) => {
             progress.finish_and_clear();
-            return Err(with_keyframes(e.into(), &start));
+            return Err(with_keyframes(e.into()));
         }
     };
     progress.set_message("validating the trajectory at 100 Hz");
