@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
-"""Does the CoM of each transition posture lie in the thesis's support ellipse?
+"""An independent check of the support ellipse of each transition (numpy against mcplan).
 
-mcplan fits the *inscribed* moment ellipse to Csup's support polygon (it certifies
-CoM-in-polygon; see crates/mcplan-stability/src/ellipse.rs). Thesis §4.3.3 instead fits
-"data points of the polygon's convex hull to an ellipse", a least-squares fit. This script
-measures, for a plan folder written by `mcplan climb --out DIR`, where each move's CoM lies
-relative to both: the inscribed ellipse's d/s (from transitions.json, > 1 is outside) and the
-least-squares ellipse's normalised radius (< 1 is inside), that ellipse fitted by Fitzgibbon's
-direct least squares to the hull's boundary sampled densely.
+Thesis §4.3.3 fits "data points of the polygon's convex hull to an ellipse", a least-squares
+fit; mcplan's default (`motion.ellipse_fit = "least_squares"`) is Fitzgibbon's direct fit to
+the hull's boundary weighted by length (crates/mcplan-stability/src/ellipse.rs). For a plan
+folder written by `mcplan climb --out DIR`, this script rebuilds each move's support hull from
+the transition posture (soles by their corners, via `mcplan kinematics`), fits it here with
+numpy (Fitzgibbon's generalised eigenproblem on the boundary sampled every millimetre), and
+prints beside mcplan's ellipse (transitions.json) the centre and semi-axes of both and where
+the CoM lies: mcplan's d/s (> 1 outside) and numpy's normalised radius (< 1 inside). A plan
+made with `"ellipse_fit": "inscribed"` shows how much smaller the inscribed ellipse is.
 
 Not part of the test suite (the product and its tests need no Python); run it by hand:
 
@@ -15,9 +17,6 @@ Not part of the test suite (the product and its tests need no Python); run it by
     cargo build --release
     cargo run --release -- climb --no-simulate --out plan
     python3 scripts/thesis_ellipse_check.py plan [more plan folders]
-
-Measured 2026-12-24 at the RFoot->RKnee move (the one move outside the inscribed ellipse):
-normalised radius 0.79 / 0.81 / 0.87 at 0.25 / 0.275 / 0.31 m (d/s 1.03 / 1.05 / 1.11).
 """
 import json, os, subprocess, sys, tempfile, tomllib
 
@@ -61,6 +60,16 @@ def normalised_radius(conic, p):
         else:
             lo = mid
     return lo
+
+
+def ellipse_of(conic):
+    """Centre and semi-axes (major first) of the ellipse a·[x², xy, y², x, y, 1] = 0."""
+    a, b, c, d, e, f = conic
+    q = np.array([[a, b / 2], [b / 2, c]])
+    centre = np.linalg.solve(2 * q, [-d, -e])
+    f0 = f + 0.5 * (d * centre[0] + e * centre[1])
+    lam = np.linalg.eigvalsh(q)
+    return centre, np.sort(np.sqrt(np.abs(f0 / lam)))[::-1]
 
 
 def rotation(q):
@@ -120,12 +129,20 @@ def check(folder):
             h = np.array(hull([tuple(p) for p in points]))
             if len(h) < 3:
                 continue
-            boundary = np.array([a + s * (b - a) for a, b in zip(h, np.roll(h, -1, axis=0)) for s in np.linspace(0, 1, 50, endpoint=False)])
+            # Uniform in length (every millimetre), as mcplan weights the boundary.
+            boundary = np.array([
+                a + s * (b - a)
+                for a, b in zip(h, np.roll(h, -1, axis=0))
+                for s in np.linspace(0, 1, max(2, int(np.linalg.norm(b - a) / 1e-3)), endpoint=False)
+            ])
             conic = fit_ellipse(boundary)
-            ds = move["com_focal_sum"] / move["ellipse"]["string_length"]
+            e = move["ellipse"]
+            ds = move["com_focal_sum"] / e["string_length"]
             r = normalised_radius(conic, com) if conic is not None else float("nan")
+            centre, axes = ellipse_of(conic) if conic is not None else (np.full(2, np.nan), np.full(2, np.nan))
             print(f"{folder}: {'+'.join(move['breaks']) or '-'} -> {'+'.join(move['makes']) or '-'}: "
-                  f"inscribed d/s {ds:.3f}, least-squares radius {r:.3f}")
+                  f"mcplan centre ({e['center'][0]:.4f}, {e['center'][1]:.4f}) axes ({e['semi_axes'][0]:.4f}, {e['semi_axes'][1]:.4f}) d/s {ds:.3f}; "
+                  f"numpy centre ({centre[0]:.4f}, {centre[1]:.4f}) axes ({axes[0]:.4f}, {axes[1]:.4f}) radius {r:.3f}")
 
 
 if __name__ == "__main__":

@@ -45,8 +45,8 @@ fn check(scene_name: &str) {
     );
     // Every planned support holds up to the first knee's landing. (Later, lifting the second
     // foot with the CoM 5 mm inside the support of forearms and knee, the robot rocks onto
-    // its right side and a forearm lifts for moments: the plan's CoM cannot reach the ellipse
-    // there.)
+    // its right side and a forearm lifts for moments: the swing shank's clearance from the box
+    // edge stops the weight shift there.)
     let knee = motion
         .contact_phases
         .iter()

@@ -15,6 +15,7 @@ pub use error::PlanError;
 pub use keyframe::{KeyFramePlanner, KeyFrameSettings, KeyFrameStatus, KeyFrames, Method, StopRule};
 pub use mcplan_sequence as sequence;
 pub use mcplan_sequence::{Contact, ContactSequence, ContactState, SequenceError, StateLabel};
+pub use mcplan_stability::EllipseFit;
 pub use motion::{ContactMove, MotionPlan, MotionPlanner, MotionSettings, Transition};
 pub use retarget::retarget;
 pub use settings::PlanSettings;

@@ -7,7 +7,8 @@
 //! best. Each move is:
 //!
 //! 1. a **transition posture**: every current contact held, the pelvis moved (soft task,
-//!    eq. 4.28) until the CoM lies in the ellipse fitted to Csup's support polygon;
+//!    eq. 4.28) until the CoM lies in the ellipse fitted to Csup's support polygon and is
+//!    `arc_com_margin` inside the polygon (or the iterations run out);
 //! 2. an **arc** (eq. 4.29) for each contact the chain makes (or, for a chain that only breaks
 //!    contact, for the contact it lifts), sampled at ≥ 5 control points and solved by IK with
 //!    Csup held, the CoM kept in Csup's polygon and the pelvis target kept; where the moving
@@ -27,7 +28,7 @@ use mcplan_model::math::Vec3;
 use mcplan_model::{BodyId, Data, JointId, Model, forward_kinematics};
 use mcplan_robot::Robot;
 use mcplan_scene::Scene;
-use mcplan_stability::{PhaseLimits, SupportEllipse, contact_stability};
+use mcplan_stability::{EllipseFit, PhaseLimits, SupportEllipse, contact_stability};
 use mcplan_trajectory::{
     BasePlacement, Motion, NamedConfiguration, SupportInterval, Trajectory, TrajectorySettings, WaypointKind,
     WaypointLabel,
@@ -55,6 +56,9 @@ pub struct MotionSettings {
     pub reach_angle_deg: f64,
     /// The arc primitive.
     pub arc: ArcSettings,
+    /// The ellipse of eq. (4.28) fitted to Csup's support polygon: the thesis's least-squares
+    /// fit to the hull (default) or the inscribed one (see `mcplan_stability::EllipseFit`).
+    pub ellipse_fit: EllipseFit,
     /// The CoM is kept this far inside the support polygon of the held contacts (m).
     pub com_margin: f64,
     /// Along a move's arc the CoM keeps the margin it reached at the transition posture, up
@@ -98,6 +102,7 @@ impl Default for MotionSettings {
         Self {
             reach_angle_deg: 25.0,
             arc: ArcSettings::default(),
+            ellipse_fit: EllipseFit::LeastSquares,
             com_margin: 0.005,
             arc_com_margin: 0.03,
             pelvis_weight: 1.0,
@@ -468,7 +473,7 @@ impl<'a> MotionPlanner<'a> {
         }
         let com_polygon =
             com_constraint(&polygon, s.com_margin).ok_or("the remaining support is narrower than the CoM margin")?;
-        let ellipse = SupportEllipse::fit(&polygon);
+        let ellipse = SupportEllipse::fit(&polygon, s.ellipse_fit);
         let mut postures = Vec::new();
         let name = |c: &HeldContact| robot.contact(c.contact).name.clone();
 
@@ -528,7 +533,10 @@ impl<'a> MotionPlanner<'a> {
             q = result.q;
             com = self.com(&q)?;
             let Some(e) = &ellipse else { break };
-            if e.contains(&com, 0.0) {
+            // Eq. (4.28) is met once d_CoM ≤ s; the pelvis keeps centring the CoM while its
+            // margin in the polygon is below the arc's (a least-squares ellipse reaches within
+            // millimetres of the polygon's edges).
+            if e.contains(&com, 0.0) && polygon.signed_margin(&com) >= s.arc_com_margin {
                 break;
             }
             // Move the pelvis by half the CoM's offset from the ellipse's centre.

@@ -1,8 +1,8 @@
 //! The motion stage on the thesis climb: transitions, arcs, trajectory and validation.
 
 use mcplan_plan::{
-    ContactSequence, KeyFramePlanner, KeyFrameSettings, MotionPlan, MotionPlanner, MotionSettings, ValidationReport,
-    ValidationSettings, retarget, validate,
+    ContactSequence, EllipseFit, KeyFramePlanner, KeyFrameSettings, MotionPlan, MotionPlanner, MotionSettings,
+    ValidationReport, ValidationSettings, retarget, validate,
 };
 
 const DEMO: &str = include_str!("../../../demos/climb_box.toml");
@@ -121,10 +121,14 @@ fn the_thesis_climb_validates_at_every_sample_at_three_heights() {
             assert!(v.iter().all(|x| x.abs() < 1e-12));
         }
         assert!(traj.max_abs_velocity() <= 0.05);
-        // Every transition posture holds the CoM in the remaining support, and the moves end on
-        // the obstacle: the last contact phases are all on the box.
+        // Every transition posture holds the CoM in the remaining support and in its
+        // least-squares ellipse (eq. 4.28), and the moves end on the obstacle: the last contact
+        // phases are all on the box.
         for m in plan.transitions.iter().flat_map(|t| &t.moves) {
             assert!(m.com_margin >= plan.settings.com_margin - 1e-6, "{name}: {m:?}");
+            let e = m.ellipse.as_ref().expect("every Csup of the climb has an area");
+            assert!(m.com_in_ellipse, "{name}: {m:?}");
+            assert!(m.com_focal_sum.is_some_and(|d| d <= e.string_length), "{name}: {m:?}");
             assert!(m.control_points >= 5, "{name}: {m:?}");
             // Touchdown: a single new contact in reach-to-support mode (θ ≤ φ); a forearm
             // landing elbow and hand together carries its shoulder through the elbow, which
@@ -167,13 +171,19 @@ fn wide_forearms() -> String {
 /// With the first knee 4 cm from the box's edge at 0.25 m, the IK stops at its iteration limit
 /// on some control points of the second knee's arc with the first shank pressed 6.6 mm into
 /// the box edge; such a posture is not kept (the control point is split instead), and the
-/// plan validates. The wider support also lets the CoM reach the ellipse at every transition
-/// posture (the shipped demonstration's second-foot lift does not: its CoM stops 5 mm inside).
+/// plan validates. The wider support also lets the CoM reach even the smaller, inscribed
+/// ellipse at every transition posture (the shipped demonstration's second-foot lift does not:
+/// there the swing shank's clearance stops the weight shift with the CoM 5 mm inside the
+/// polygon and outside the inscribed ellipse, though inside the least-squares one).
 #[test]
 fn a_shank_by_the_box_edge_is_kept_out_of_it_and_a_wide_support_holds_the_com_in_the_ellipse() {
     let demo = wide_forearms();
     assert_ne!(demo, DEMO);
-    let (plan, r) = plan_demo(&demo, "experiment_025", MotionSettings::default());
+    let settings = MotionSettings {
+        ellipse_fit: EllipseFit::Inscribed,
+        ..MotionSettings::default()
+    };
+    let (plan, r) = plan_demo(&demo, "experiment_025", settings);
     let s = ValidationSettings::default();
     assert!(
         r.max_contact_penetration.value <= s.contact_penetration,

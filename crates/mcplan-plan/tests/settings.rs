@@ -14,6 +14,18 @@ fn a_partial_file_keeps_every_other_default() {
     let text = serde_json::to_string(&s).unwrap();
     assert_eq!(serde_json::from_str::<PlanSettings>(&text).unwrap(), s);
     assert!(serde_json::from_str::<PlanSettings>(r#"{"keyframes": {"learning_rat": 0.1}}"#).is_err());
+    // The ellipse fit by name; a name that is none of them says which there are.
+    let s: PlanSettings = serde_json::from_str(r#"{"motion": {"ellipse_fit": "inscribed"}}"#).unwrap();
+    assert_eq!(s.motion.ellipse_fit, mcplan_plan::EllipseFit::Inscribed);
+    assert_eq!(
+        PlanSettings::default().motion.ellipse_fit,
+        mcplan_plan::EllipseFit::LeastSquares
+    );
+    let e = serde_json::from_str::<PlanSettings>(r#"{"motion": {"ellipse_fit": "circle"}}"#).unwrap_err();
+    assert!(
+        e.to_string().contains("least_squares") && e.to_string().contains("inscribed"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -45,7 +45,7 @@ mod hull;
 mod polygon;
 
 pub use contact::{ContactPhase, ContactStability, PhaseLimits, contact_stability};
-pub use ellipse::SupportEllipse;
+pub use ellipse::{EllipseFit, SupportEllipse};
 pub use equilibrium::{ContactForcePoint, Equilibrium, EquilibriumSettings, static_equilibrium};
 pub use error::StabilityError;
 pub use hull::convex_hull;
