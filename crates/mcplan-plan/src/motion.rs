@@ -8,7 +8,7 @@
 //!
 //! 1. a **transition posture**: every current contact held, the pelvis moved (soft task,
 //!    eq. 4.28) until the CoM lies in the ellipse fitted to Csup's support polygon and is
-//!    `arc_com_margin` inside the polygon (or the iterations run out);
+//!    `centring_margin` inside the polygon (or the iterations run out);
 //! 2. an **arc** (eq. 4.29) for each contact the chain makes (or, for a chain that only breaks
 //!    contact, for the contact it lifts), sampled at ≥ 5 control points and solved by IK with
 //!    Csup held, the CoM kept in Csup's polygon and the pelvis target kept; where the moving
@@ -61,6 +61,11 @@ pub struct MotionSettings {
     pub ellipse_fit: EllipseFit,
     /// The CoM is kept this far inside the support polygon of the held contacts (m).
     pub com_margin: f64,
+    /// Once the CoM is in the ellipse, the pelvis keeps centring it while it is closer than
+    /// this to the polygon's edge (m): the least-squares ellipse reaches within millimetres of
+    /// the edges, and where the second foot lifts on the thesis climb, stopping at the ellipse
+    /// left the CoM by the left knee's corner of the polygon and the simulated robot fell.
+    pub centring_margin: f64,
     /// Along a move's arc the CoM keeps the margin it reached at the transition posture, up
     /// to this (m): the moving limb's weight would otherwise drag it to `com_margin` from
     /// the edge, where a simulated robot tips at the first tracking error.
@@ -104,6 +109,7 @@ impl Default for MotionSettings {
             arc: ArcSettings::default(),
             ellipse_fit: EllipseFit::LeastSquares,
             com_margin: 0.005,
+            centring_margin: 0.01,
             arc_com_margin: 0.03,
             pelvis_weight: 1.0,
             posture_weight: 0.05,
@@ -533,10 +539,9 @@ impl<'a> MotionPlanner<'a> {
             q = result.q;
             com = self.com(&q)?;
             let Some(e) = &ellipse else { break };
-            // Eq. (4.28) is met once d_CoM ≤ s; the pelvis keeps centring the CoM while its
-            // margin in the polygon is below the arc's (a least-squares ellipse reaches within
-            // millimetres of the polygon's edges).
-            if e.contains(&com, 0.0) && polygon.signed_margin(&com) >= s.arc_com_margin {
+            // Eq. (4.28) is met once d_CoM ≤ s; the pelvis keeps centring a CoM that is in
+            // the ellipse but near the polygon's edge.
+            if e.contains(&com, 0.0) && polygon.signed_margin(&com) >= s.centring_margin {
                 break;
             }
             // Move the pelvis by half the CoM's offset from the ellipse's centre.

@@ -133,6 +133,7 @@ impl MotionSettings {
         self.arc.validate()?;
         non_negative("motion.com_margin", self.com_margin)?;
         non_negative("motion.arc_com_margin", self.arc_com_margin)?;
+        non_negative("motion.centring_margin", self.centring_margin)?;
         non_negative("motion.pelvis_weight", self.pelvis_weight)?;
         non_negative("motion.posture_weight", self.posture_weight)?;
         positive("motion.path_weight", self.path_weight)?;

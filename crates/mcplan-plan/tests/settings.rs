@@ -45,7 +45,7 @@ fn bad_values_are_named_and_refused_by_the_stages() {
     type Spoil = fn(&mut PlanSettings);
     // Each case: the path its error must name (the key as a file spells it), and what it must
     // say the value should be.
-    let cases: [(&str, &str, Spoil); 15] = [
+    let cases: [(&str, &str, Spoil); 16] = [
         ("keyframes.learning_rate", "positive", |s| {
             s.keyframes.learning_rate = 0.0
         }),
@@ -72,6 +72,9 @@ fn bad_values_are_named_and_refused_by_the_stages() {
         }),
         ("motion.arc.max_offset_rounds", "between 0 and 100", |s| {
             s.motion.arc.max_offset_rounds = 1 << 40
+        }),
+        ("motion.centring_margin", "non-negative", |s| {
+            s.motion.centring_margin = -0.01
         }),
         ("motion.free_clearance", "non-negative", |s| {
             s.motion.free_clearance = -1e-3
