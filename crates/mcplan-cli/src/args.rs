@@ -128,6 +128,14 @@ pub enum Command {
         /// alone: none).
         #[arg(long, value_delimiter = ',', num_args = 0.., allow_negative_numbers = true, default_values_t = [-0.05, 0.05])]
         start_offsets: Vec<f64>,
+        /// Planner settings (JSON, as `climb --plan-settings`; keys left out keep their
+        /// defaults) for every plan of the sweep.
+        #[arg(long)]
+        plan_settings: Option<PathBuf>,
+        /// Simulation settings (JSON, as `simulate --settings`; keys left out keep their
+        /// defaults) for every case of the sweep.
+        #[arg(long)]
+        sim_settings: Option<PathBuf>,
         /// Worker threads (0: one per core).
         #[arg(long, default_value_t = 0)]
         jobs: usize,

@@ -20,6 +20,29 @@ pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Res
     serde_json::from_str(&text).with_context(|| format!("{what} {} is not valid", path.display()))
 }
 
+/// Planner settings from a JSON file (a `PlanSettings`; keys left out keep their defaults,
+/// and the validation's velocity limit follows the trajectory's unless given), validated.
+pub fn read_plan_settings(path: &Path) -> Result<mcplan_plan::PlanSettings> {
+    let value: serde_json::Value = read_json(path, "plan settings")?;
+    let settings = mcplan_plan::PlanSettings::from_json_value(value)
+        .with_context(|| format!("plan settings {} is not valid", path.display()))?;
+    settings
+        .validate()
+        .with_context(|| format!("plan settings {}", path.display()))?;
+    Ok(settings)
+}
+
+/// Simulation settings from a JSON file (keys left out keep their defaults), validated; the
+/// defaults without one.
+pub fn read_simulation_settings(path: Option<&Path>) -> Result<mcplan_sim::SimulationSettings> {
+    let settings: mcplan_sim::SimulationSettings = match path {
+        Some(path) => read_json(path, "simulation settings")?,
+        None => mcplan_sim::SimulationSettings::default(),
+    };
+    settings.validate()?;
+    Ok(settings)
+}
+
 /// A robot from a built-in name (`coman`, `coman29`) or a profile path.
 pub fn load_robot(spec: &str) -> Result<Robot> {
     if builtin_sources(spec).is_some() {

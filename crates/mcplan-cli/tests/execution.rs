@@ -116,11 +116,14 @@ fn a_box_five_centimetres_higher_than_planned_is_reported_honestly() {
     let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 2, "{text}");
     for r in &rows {
-        assert_eq!(r.len(), 9, "{r:?}");
+        assert_eq!(r.len(), 10, "{r:?}");
         assert_eq!(r[2], "true", "planned: {r:?}");
         // Whatever happens, it is said consistently: success, or a fall time or a reason.
         let success = r[3] == "true";
-        assert!(success || !r[4].is_empty() || !r[8].is_empty(), "{r:?}");
-        assert!(r[7].parse::<f64>().unwrap() > 0.0, "{r:?}");
+        assert!(success || !r[4].is_empty() || !r[9].is_empty(), "{r:?}");
+        // Time lost exactly when something was lost.
+        let (losses, lost): (usize, f64) = (r[5].parse().unwrap(), r[6].parse().unwrap());
+        assert_eq!(losses == 0, lost == 0.0, "{r:?}");
+        assert!(r[8].parse::<f64>().unwrap() > 0.0, "{r:?}");
     }
 }

@@ -1,5 +1,6 @@
-//! `mcplan sweep`: malformed input. (A plan executed on a box 5 cm higher than planned is in
-//! tests/execution.rs, beside the other simulations, so that they share the cores.)
+//! `mcplan sweep`: malformed input, and settings files reaching the plans and the simulations.
+//! (A plan executed on a box 5 cm higher than planned is in tests/execution.rs, beside the
+//! other simulations, so that they share the cores.)
 
 mod util;
 
@@ -23,4 +24,88 @@ fn malformed_sweeps_are_one_line_errors() {
     let run = s.run(&["sweep", "--box-offsets", "high"]);
     assert_eq!(run.code, 2, "{}", run.stderr);
     assert!(!run.stderr.contains("panicked"));
+    // Settings files: missing, not JSON, an unknown key, a bad value; the error names the file
+    // (and the key), and nothing is written.
+    let out = s.path("sweep.csv");
+    s.write("bad.json", "{ not json");
+    s.write("typo.json", r#"{"motion": {"com_margn": 0.01}}"#);
+    s.write("negative.json", r#"{"motion": {"com_margin": -0.01}}"#);
+    s.write("sim_typo.json", r#"{"rate": 1000}"#);
+    for (flag, file, needle) in [
+        ("--plan-settings", "missing.json", "missing.json"),
+        ("--plan-settings", "bad.json", "bad.json"),
+        ("--plan-settings", "typo.json", "com_margn"),
+        ("--plan-settings", "negative.json", "motion.com_margin"),
+        ("--sim-settings", "missing.json", "missing.json"),
+        ("--sim-settings", "sim_typo.json", "rate"),
+    ] {
+        let path = s.path(file);
+        let run = s.run(&["sweep", flag, path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let line = run.error_line().to_string();
+        assert!(line.contains(needle), "{flag} {file}: {line}");
+        assert!(!out.exists(), "{flag} {file}: wrote {}", out.display());
+    }
+}
+
+/// `mcplan sweep` of the unperturbed cases at `heights` with a settings file (`flag`, JSON
+/// `text`): the table and the CSV's rows.
+fn sweep_with(heights: &str, flag: &str, text: &str) -> (String, Vec<Vec<String>>) {
+    let s = Sandbox::new();
+    let settings = s.write("settings.json", text);
+    let csv = s.path("sweep.csv");
+    let run = s.run(&[
+        "sweep",
+        &format!("--heights={heights}"),
+        "--frictions",
+        "--start-offsets",
+        "--box-offsets",
+        flag,
+        settings.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let table = run.ok().to_string();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        text.starts_with("height_m,perturbation,planned,success,fell_at_s,contact_losses,lost_s,"),
+        "{text}"
+    );
+    let rows = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    (table, rows)
+}
+
+/// The plan settings reach the planner: a CoM margin no support of the climb has leaves every
+/// height unplanned, with the reason, and nothing simulated.
+#[test]
+fn plan_settings_reach_every_plan_of_the_sweep() {
+    let (table, rows) = sweep_with("0.25,0.31", "--plan-settings", r#"{"motion": {"com_margin": 0.08}}"#);
+    assert!(table.starts_with("0 of 2 cases succeed"), "{table}");
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        assert_eq!(r[2], "false", "{r:?}");
+        assert!(
+            r[9].starts_with("not planned:") && r[9].contains("margin 0.080"),
+            "{r:?}"
+        );
+        assert_eq!(r[8], "0.00", "nothing simulated: {r:?}");
+    }
+}
+
+/// The simulation settings reach every case: a 400 N shove at 1 s topples the robot that the
+/// plan (unchanged) would otherwise carry onto the box, and the row says when it fell.
+#[test]
+fn simulation_settings_reach_every_case_of_the_sweep() {
+    let shove = r#"{"pushes": [{"link": "DWYTorso", "force": [0, 400, 0], "start": 1.0, "duration": 0.5}]}"#;
+    let (table, rows) = sweep_with("0.275", "--sim-settings", shove);
+    assert!(table.starts_with("0 of 1 cases succeed"), "{table}");
+    assert_eq!(rows.len(), 1);
+    let r = &rows[0];
+    assert_eq!(r[2], "true", "{r:?}");
+    let fell: f64 = r[4].parse().unwrap_or_else(|_| panic!("no fall time: {r:?}"));
+    assert!((1.0..5.0).contains(&fell), "{r:?}");
+    assert!(r[6].parse::<f64>().unwrap() >= 0.0, "{r:?}");
 }

@@ -114,11 +114,7 @@ pub struct Options<'a> {
 pub fn run(o: &Options) -> Result<String> {
     let (robot_spec, scene_spec, demo, out, json) = (o.robot, o.scene, o.demo, o.out, o.json);
     // Read before planning: a bad file stops the run before anything is written.
-    let sim_settings: mcplan_sim::SimulationSettings = match o.sim_settings {
-        Some(path) => crate::io::read_json(path, "simulation settings")?,
-        None => mcplan_sim::SimulationSettings::default(),
-    };
-    sim_settings.validate()?;
+    let sim_settings = crate::io::read_simulation_settings(o.sim_settings)?;
     let settings = plan_settings(o)?;
     let robot = crate::io::load_robot(robot_spec)?;
     let scene = crate::io::load_scene(scene_spec)?;
@@ -339,15 +335,7 @@ fn check_climbable(k: &KeyFrames) -> Result<()> {
 /// defaults with the flags.
 fn plan_settings(o: &Options) -> Result<PlanSettings> {
     let settings = match o.plan_settings {
-        Some(path) => {
-            let value: serde_json::Value = crate::io::read_json(path, "plan settings")?;
-            let settings = PlanSettings::from_json_value(value)
-                .with_context(|| format!("plan settings {} is not valid", path.display()))?;
-            settings
-                .validate()
-                .with_context(|| format!("plan settings {}", path.display()))?;
-            settings
-        }
+        Some(path) => crate::io::read_plan_settings(path)?,
         None => {
             let keyframes = KeyFrameSettings {
                 method: match o.method {

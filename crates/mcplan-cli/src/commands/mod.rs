@@ -48,6 +48,8 @@ pub fn run(cli: &Cli) -> Result<String> {
             box_offsets,
             frictions,
             start_offsets,
+            plan_settings,
+            sim_settings,
             jobs,
             out,
         } => sweep::run(&sweep::Options {
@@ -58,6 +60,8 @@ pub fn run(cli: &Cli) -> Result<String> {
             box_offsets,
             frictions,
             start_offsets,
+            plan_settings: plan_settings.as_deref(),
+            sim_settings: sim_settings.as_deref(),
             jobs: *jobs,
             out: out.as_deref(),
         }),

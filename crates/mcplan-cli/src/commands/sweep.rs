@@ -8,7 +8,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use mcplan_plan::{ContactSequence, KeyFramePlanner, KeyFrameSettings, MotionPlanner, MotionSettings, retarget};
+use mcplan_plan::{ContactSequence, KeyFramePlanner, MotionPlanner, PlanSettings, retarget};
 use mcplan_scene::Scene;
 use mcplan_sim::{SimulationSettings, simulate};
 use rayon::prelude::*;
@@ -29,6 +29,10 @@ pub struct Options<'a> {
     pub frictions: &'a [f64],
     /// Executed start offsets along the approach (m): the robot this much nearer the box.
     pub start_offsets: &'a [f64],
+    /// Planner settings file (JSON), if given; else the defaults.
+    pub plan_settings: Option<&'a Path>,
+    /// Simulation settings file (JSON), if given; else the defaults.
+    pub sim_settings: Option<&'a Path>,
     /// Worker threads (0: one per core).
     pub jobs: usize,
     /// CSV output path.
@@ -50,6 +54,8 @@ struct Row {
     success: bool,
     fell: Option<f64>,
     contact_losses: usize,
+    /// Total time planned supports were absent (s).
+    lost: f64,
     unplanned: usize,
     real_time_factor: f64,
     note: String,
@@ -57,6 +63,12 @@ struct Row {
 
 /// Plans and simulates every case; fails only on bad input.
 pub fn run(o: &Options) -> Result<String> {
+    // Read before planning: a bad file stops the sweep before anything runs.
+    let settings = match o.plan_settings {
+        Some(path) => crate::io::read_plan_settings(path)?,
+        None => PlanSettings::default(),
+    };
+    let sim_settings = crate::io::read_simulation_settings(o.sim_settings)?;
     let robot = crate::io::load_robot(o.robot)?;
     let base = crate::io::load_scene(o.scene)?;
     let Some(obstacle) = base.obstacles.first() else {
@@ -147,11 +159,11 @@ pub fn run(o: &Options) -> Result<String> {
             .par_iter()
             .flat_map(|(h, scene, cases)| {
                 // One plan per height, executed under each perturbation.
-                let plan = plan(&robot, scene, &sequence);
+                let plan = plan(&robot, scene, &sequence, &settings);
                 cases
                     .par_iter()
                     .map(|case| {
-                        let row = execute(&robot, *h, case, plan.as_ref());
+                        let row = execute(&robot, *h, case, plan.as_ref(), &sim_settings);
                         bar.inc(1);
                         row
                     })
@@ -171,12 +183,13 @@ fn plan(
     robot: &mcplan_robot::Robot,
     scene: &Scene,
     sequence: &ContactSequence,
+    settings: &PlanSettings,
 ) -> Result<mcplan_plan::MotionPlan, String> {
     let seq = retarget(sequence, robot, scene).map_err(|e| e.to_string())?;
-    let keyframes = KeyFramePlanner::new(robot, scene, KeyFrameSettings::default())
+    let keyframes = KeyFramePlanner::new(robot, scene, settings.keyframes)
         .and_then(|mut p| p.plan(&seq))
         .map_err(|e| e.to_string())?;
-    MotionPlanner::new(robot, scene, MotionSettings::default())
+    MotionPlanner::new(robot, scene, settings.motion)
         .and_then(|mut p| p.plan(&keyframes))
         .map_err(|e| e.to_string())
 }
@@ -186,6 +199,7 @@ fn execute(
     height: f64,
     case: &Case,
     plan: Result<&mcplan_plan::MotionPlan, &String>,
+    settings: &SimulationSettings,
 ) -> Row {
     let mut row = Row {
         height,
@@ -194,17 +208,19 @@ fn execute(
         success: false,
         fell: None,
         contact_losses: 0,
+        lost: 0.0,
         unplanned: 0,
         real_time_factor: 0.0,
         note: String::new(),
     };
     match plan {
         Err(reason) => row.note = format!("not planned: {reason}"),
-        Ok(plan) => match simulate(robot, &case.scene, &plan.motion, &SimulationSettings::default()) {
+        Ok(plan) => match simulate(robot, &case.scene, &plan.motion, settings) {
             Ok(r) => {
                 row.success = r.success;
                 row.fell = r.fell.as_ref().map(|f| f.time);
                 row.contact_losses = r.contact_losses.len();
+                row.lost = r.contact_losses.iter().map(|l| l.end - l.start).sum();
                 row.unplanned = r.unplanned_contacts.len();
                 row.real_time_factor = r.real_time_factor;
                 row.note = r.outcome;
@@ -218,18 +234,19 @@ fn execute(
 
 fn to_csv(rows: &[Row]) -> String {
     let mut t = String::from(
-        "height_m,perturbation,planned,success,fell_at_s,contact_losses,unplanned_contacts,real_time_factor,note\n",
+        "height_m,perturbation,planned,success,fell_at_s,contact_losses,lost_s,unplanned_contacts,real_time_factor,note\n",
     );
     for r in rows {
         let _ = writeln!(
             t,
-            "{},{},{},{},{},{},{},{:.2},{}",
+            "{},{},{},{},{},{},{:.2},{},{:.2},{}",
             r.height,
             r.perturbation,
             r.planned,
             r.success,
             r.fell.map(|t| format!("{t:.2}")).unwrap_or_default(),
             r.contact_losses,
+            r.lost,
             r.unplanned,
             r.real_time_factor,
             r.note
@@ -243,19 +260,20 @@ fn table(rows: &[Row]) -> String {
     let mut t = format!("{ok} of {} cases succeed\n", rows.len());
     let _ = writeln!(
         t,
-        "{:>7}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>10} {:>6}  outcome",
-        "height", "executed", "planned", "success", "fell (s)", "losses", "unplanned", "RTF"
+        "{:>7}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>8} {:>10} {:>6}  outcome",
+        "height", "executed", "planned", "success", "fell (s)", "losses", "lost (s)", "unplanned", "RTF"
     );
     for r in rows {
         let _ = writeln!(
             t,
-            "{:>7.3}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>10} {:>6.1}  {}",
+            "{:>7.3}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>8.1} {:>10} {:>6.1}  {}",
             r.height,
             r.perturbation,
             r.planned,
             r.success,
             r.fell.map(|t| format!("{t:.1}")).unwrap_or_else(|| "-".into()),
             r.contact_losses,
+            r.lost,
             r.unplanned,
             r.real_time_factor,
             r.note
