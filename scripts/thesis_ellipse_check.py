@@ -129,12 +129,12 @@ def check(folder):
             h = np.array(hull([tuple(p) for p in points]))
             if len(h) < 3:
                 continue
-            # Uniform in length (every millimetre), as mcplan weights the boundary.
-            boundary = np.array([
-                a + s * (b - a)
-                for a, b in zip(h, np.roll(h, -1, axis=0))
-                for s in np.linspace(0, 1, max(2, int(np.linalg.norm(b - a) / 1e-3)), endpoint=False)
-            ])
+            # Uniform in length (the midpoints of 0.1 mm pieces), as mcplan weights the boundary.
+            boundary = []
+            for a, b in zip(h, np.roll(h, -1, axis=0)):
+                n = max(1, int(round(np.linalg.norm(b - a) / 1e-4)))
+                boundary.extend(a + (k + 0.5) / n * (b - a) for k in range(n))
+            boundary = np.array(boundary)
             conic = fit_ellipse(boundary)
             e = move["ellipse"]
             ds = move["com_focal_sum"] / e["string_length"]

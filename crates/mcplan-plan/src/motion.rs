@@ -62,8 +62,8 @@ pub struct MotionSettings {
     /// The CoM is kept this far inside the support polygon of the held contacts (m).
     pub com_margin: f64,
     /// Once the CoM is in the ellipse, the pelvis keeps centring it while it is closer than
-    /// this to the polygon's edge (m): the least-squares ellipse reaches within millimetres of
-    /// the edges, and where the second foot lifts on the thesis climb, stopping at the ellipse
+    /// this to the polygon's edge (m): the least-squares ellipse crosses the polygon's edges,
+    /// and where the second foot lifts on the thesis climb, stopping at the ellipse
     /// left the CoM by the left knee's corner of the polygon and the simulated robot fell.
     pub centring_margin: f64,
     /// Along a move's arc the CoM keeps the margin it reached at the transition posture, up
@@ -153,7 +153,7 @@ pub struct ContactMove {
     pub relocated: bool,
     /// Csup: the contacts holding the robot during the move.
     pub supports: Vec<String>,
-    /// The ellipse fitted to Csup's support polygon (`None` if degenerate).
+    /// The ellipse fitted to Csup's support polygon (`None` only if no fit succeeded).
     pub ellipse: Option<EllipseRecord>,
     /// CoM's focal distance sum `d_CoM` at the transition posture (eq. 4.28; ≤ `s` inside).
     pub com_focal_sum: Option<f64>,
@@ -479,11 +479,14 @@ impl<'a> MotionPlanner<'a> {
         }
         let com_polygon =
             com_constraint(&polygon, s.com_margin).ok_or("the remaining support is narrower than the CoM margin")?;
-        let ellipse = SupportEllipse::fit(&polygon, s.ellipse_fit);
+        // A support with an area always has an ellipse; should the least-squares fit fail
+        // numerically (a near-degenerate conic), the inscribed one stands in.
+        let ellipse = SupportEllipse::fit(&polygon, s.ellipse_fit).or_else(|| SupportEllipse::inscribed(&polygon));
         let mut postures = Vec::new();
         let name = |c: &HeldContact| robot.contact(c.contact).name.clone();
 
-        // 1. Transition posture (eq. 4.28): pelvis x, y moved until the CoM is in the ellipse.
+        // 1. Transition posture (eq. 4.28): pelvis x, y moved until the CoM is in the ellipse
+        // and `centring_margin` inside the polygon, or the iterations run out.
         // A foot about to break contact pivots on its toe (reach-to-support when breaking,
         // §4.3.3): held there, its heel free to lift while the weight moves off it.
         let kin = forward_kinematics(model, &mut self.data, q_start).map_err(|e| e.to_string())?;
@@ -794,7 +797,7 @@ impl<'a> MotionPlanner<'a> {
             offsets,
             min_clearance,
             touchdown_angle_deg,
-            com_in_ellipse: ellipse.as_ref().is_none_or(|e| e.contains(&com_at_transition, 1e-9)),
+            com_in_ellipse: ellipse.as_ref().is_some_and(|e| e.contains(&com_at_transition, 1e-9)),
             paths: arcs.iter().map(|a| [a.start.into(), a.end.into()]).collect(),
             apex: arcs.iter().map(|a| a.apex).collect(),
             waypoints: [0, 0],

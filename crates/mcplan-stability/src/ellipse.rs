@@ -39,7 +39,7 @@ pub struct SupportEllipse {
     pub center: Vector2<f64>,
     /// Semi-axes `[a, b]`, major first; `b = 0` for a segment, both 0 for a point.
     pub semi_axes: [f64; 2],
-    /// Direction of the major axis (rad, from +x).
+    /// Direction of the major axis (rad, from +x, in (−π/2, π/2]).
     pub angle: f64,
 }
 
@@ -172,11 +172,14 @@ impl SupportEllipse {
 }
 
 /// Eigenvalues `(λ₁ ≥ λ₂)` of the symmetric `[[p, q], [q, r]]` and the direction of λ₁'s
-/// eigenvector (rad from +x), in closed form.
+/// eigenvector (rad from +x, in (−π/2, π/2]), in closed form. λ₂ is the determinant over λ₁
+/// when λ₁ > 0: `mean − radius` cancels to nothing for a thin shape.
 fn symmetric_eigen2(p: f64, q: f64, r: f64) -> (f64, f64, f64) {
     let mean = 0.5 * (p + r);
     let radius = (0.25 * (p - r) * (p - r) + q * q).sqrt();
-    (mean + radius, mean - radius, 0.5 * (2.0 * q).atan2(p - r))
+    let l1 = mean + radius;
+    let l2 = if l1 > 0.0 { (p * r - q * q) / l1 } else { mean - radius };
+    (l1, l2, 0.5 * (2.0 * q).atan2(p - r))
 }
 
 /// `∫ D(x) D(x)ᵀ ds` over the closed polygon through `vertices`, with the conic's monomials
@@ -201,9 +204,10 @@ fn boundary_scatter(vertices: impl Iterator<Item = Vector2<f64>>) -> Matrix6<f64
 /// Fitzgibbon's direct ellipse fit, `min aᵀ S a` subject to `4AC − B² = 1`, by Halíř and
 /// Flusser's reduction: the linear coefficients `a₂ = T a₁` with `T = −S₃⁻¹ S₂ᵀ` leave
 /// `min a₁ᵀ M a₁` subject to `a₁ᵀ C a₁ = 1`, `M = S₁ + S₂ T` (a Schur complement, positive
-/// definite unless the data lie on a conic, which edges of a polygon never do). With
-/// `M = L Lᵀ` that is the symmetric eigenproblem `L⁻¹ C L⁻ᵀ b = μ b`, whose one positive
-/// eigenvalue (C has inertia (1, 2)) is the ellipse.
+/// definite unless the data lie on a conic: a polygon's edges never do exactly, but a polygon
+/// of thousands of vertices on an ellipse does to rounding, and then M is regularised by a
+/// hair of its trace). With `M = L Lᵀ` that is the symmetric eigenproblem
+/// `L⁻¹ C L⁻ᵀ b = μ b`, whose one positive eigenvalue (C has inertia (1, 2)) is the ellipse.
 fn direct_conic_fit(scatter: &Matrix6<f64>) -> Option<[f64; 6]> {
     let s1: Matrix3<f64> = scatter.fixed_view::<3, 3>(0, 0).into_owned();
     let s2: Matrix3<f64> = scatter.fixed_view::<3, 3>(0, 3).into_owned();
@@ -211,7 +215,10 @@ fn direct_conic_fit(scatter: &Matrix6<f64>) -> Option<[f64; 6]> {
     let t = -s3.cholesky()?.solve(&s2.transpose());
     let m = s1 + s2 * t;
     let m = 0.5 * (m + m.transpose());
-    let l = m.cholesky()?.l();
+    let l = match m.cholesky() {
+        Some(c) => c.l(),
+        None => (m + Matrix3::identity() * (1e-12 * m.trace())).cholesky()?.l(),
+    };
     let l_inv = l.try_inverse()?;
     let c = Matrix3::new(0.0, 0.0, 2.0, 0.0, -1.0, 0.0, 2.0, 0.0, 0.0);
     let k = l_inv * c * l_inv.transpose();

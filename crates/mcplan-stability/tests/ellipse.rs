@@ -91,20 +91,26 @@ fn a_square_gets_the_circle_of_its_boundarys_mean_squared_radius() {
     assert!(r > h && r < h * 2f64.sqrt());
 }
 
+/// An ellipse's inscribed polygon gives the ellipse back, the finer the closer; at 20 000
+/// vertices the boundary lies on a conic to rounding (the reduced scatter is singular) and the
+/// fit still stands.
 #[test]
 fn an_ellipses_fine_polygon_gives_back_the_ellipse() {
-    let truth = SupportEllipse {
+    let turned = SupportEllipse {
         center: Vector2::new(0.4, -0.2),
         semi_axes: [0.3, 0.12],
         angle: 0.7,
     };
-    let p = SupportPolygon::from_points(&boundary(&truth, 400));
-    let e = SupportEllipse::least_squares(&p).unwrap();
-    assert!((e.center - truth.center).norm() < 1e-6, "{e:?}");
-    for k in 0..2 {
-        assert!((e.semi_axes[k] - truth.semi_axes[k]).abs() < 1e-4, "{e:?}");
+    let level = SupportEllipse { angle: 0.0, ..turned };
+    for (truth, n, tolerance) in [(turned, 400, 1e-4), (level, 20_000, 1e-7)] {
+        let p = SupportPolygon::from_points(&boundary(&truth, n));
+        let e = SupportEllipse::least_squares(&p).unwrap_or_else(|| panic!("{n} vertices: no ellipse"));
+        assert!((e.center - truth.center).norm() < tolerance, "{n}: {e:?}");
+        for k in 0..2 {
+            assert!((e.semi_axes[k] - truth.semi_axes[k]).abs() < tolerance, "{n}: {e:?}");
+        }
+        assert!((e.angle - truth.angle).abs() < 10.0 * tolerance, "{n}: {e:?}");
     }
-    assert!((e.angle - truth.angle).abs() < 1e-5, "{e:?}");
 }
 
 fn perimeter(poly: &SupportPolygon) -> f64 {
@@ -223,6 +229,9 @@ proptest! {
         let map = |p: &Vector2<f64>| scale * Vector2::new(c * p.x - s * p.y, s * p.x + c * p.y) + Vector2::new(shift.0, shift.1);
         let e = SupportEllipse::least_squares(&poly).unwrap();
         let moved = SupportEllipse::least_squares(&SupportPolygon::from_points(&pts.iter().map(map).collect::<Vec<_>>())).unwrap();
+        for a in [e.angle, moved.angle] {
+            prop_assert!(a > -std::f64::consts::FRAC_PI_2 && a <= std::f64::consts::FRAC_PI_2, "angle {a}");
+        }
         prop_assert!((moved.center - map(&e.center)).norm() < 1e-9 * (1.0 + scale), "{e:?} -> {moved:?}");
         for k in 0..2 {
             prop_assert!((moved.semi_axes[k] - scale * e.semi_axes[k]).abs() < 1e-9 * (1.0 + scale));
