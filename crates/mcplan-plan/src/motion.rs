@@ -547,7 +547,13 @@ impl<'a> MotionPlanner<'a> {
             if e.contains(&com, 0.0) && polygon.signed_margin(&com) >= s.centring_margin {
                 break;
             }
-            // Move the pelvis by half the CoM's offset from the ellipse's centre.
+            // Move the pelvis target by half the CoM's offset from the ellipse's centre. Where
+            // the constraints stop the CoM (the second foot's lift: the swing shank's clearance
+            // and the CoM margin bind), the target runs ahead of the pelvis (to x = 1.45 m at
+            // 0.275 m, the pelvis at 0.32 m) and pulls it forward through the arc as well. That
+            // pull is load-bearing: anchoring the target to the solved pelvis ends the weight
+            // shift 10 s earlier with the same 5 mm margin, and the simulated robot falls at
+            // the lift (0.25 and 0.275 m, measured 2026-12-24).
             pelvis += 0.5 * (e.center - com);
         }
         let com_margin = polygon.signed_margin(&com);
