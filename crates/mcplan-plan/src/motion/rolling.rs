@@ -90,7 +90,7 @@ impl MotionPlanner<'_> {
                     continue;
                 }
                 let margin = (planned_polygon.signed_margin(&com) - 2e-4)
-                    .min(s.com_margin)
+                    .min(s.arc_com_margin.max(s.com_margin))
                     .max(0.5 * s.com_margin);
                 if let Some(half_planes) = com_constraint(&support_polygon(robot, &pick(&rolled)), margin) {
                     match &mut constraint {
