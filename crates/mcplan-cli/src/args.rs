@@ -53,11 +53,11 @@ pub enum Command {
         /// Largest joint velocity of the trajectory (rad/s).
         #[arg(long, default_value_t = 0.05)]
         max_velocity: f64,
-        /// Re-pose the plan so that knees and elbows roll over their surfaces as their links
-        /// tilt, instead of turning about fixed centres (which slides them). Experimental:
-        /// thinner CoM margins where the second foot lifts; the slip check counts the rolling.
+        /// Hold knees and elbows at fixed centres as their links tilt (which slides them over
+        /// their surfaces, and the validation's slip check refuses it) instead of rolling
+        /// them (the default).
         #[arg(long)]
-        rolling_supports: bool,
+        fixed_supports: bool,
         /// Stop after planning: do not execute the motion in the simulator.
         #[arg(long)]
         no_simulate: bool,
@@ -69,10 +69,10 @@ pub enum Command {
         /// validation's velocity limit follows the trajectory's unless given):
         /// {"keyframes": {...}, "motion": {..., "arc": {...}, "trajectory": {...}},
         /// "validation": {...}}, e.g. {"motion": {"arc": {"safety_height": 0.08}}}. Replaces
-        /// --method, --stop, --max-iterations, --max-velocity and --rolling-supports.
+        /// --method, --stop, --max-iterations, --max-velocity and --fixed-supports.
         #[arg(
             long,
-            conflicts_with_all = ["method", "stop", "max_iterations", "max_velocity", "rolling_supports"]
+            conflicts_with_all = ["method", "stop", "max_iterations", "max_velocity", "fixed_supports"]
         )]
         plan_settings: Option<PathBuf>,
         /// Print the summary as JSON instead of a table.

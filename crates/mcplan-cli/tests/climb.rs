@@ -283,21 +283,22 @@ fn the_default_climb_writes_its_plan_folder_and_honours_the_stopping_flags() {
     assert_eq!(Some(scene), mcplan_scene::builtin("thesis_simulation"));
 }
 
-/// `--rolling-supports` reaches the motion stage: the knees and elbows roll (centimetres)
-/// and hardly slide, as the validation measures it.
+/// The knees and elbows roll by default (centimetres) and hardly slide, as the validation
+/// measures it; `--fixed-supports` reaches the motion stage: they turn in place, slide by
+/// their rolling, and the validation refuses the slip (reported, the exit still 0).
 #[test]
-fn rolling_supports_flag_makes_the_supports_roll() {
+fn supports_roll_unless_fixed_supports_is_given() {
     let s = Sandbox::new();
-    let run = s.run(&[
-        "climb",
-        "--json",
-        "--no-simulate",
-        "--rolling-supports",
-        "--scene",
-        "experiment_031",
-    ]);
-    let summary: serde_json::Value = serde_json::from_str(run.ok()).unwrap();
-    let v = &summary["validation"];
+    let args = ["climb", "--json", "--no-simulate", "--scene", "experiment_031"];
+    let rolled: serde_json::Value = serde_json::from_str(s.run(&args).ok()).unwrap();
+    let v = &rolled["validation"];
     assert!(v["max_contact_rolling"]["value"].as_f64().unwrap() > 0.02, "{v}");
     assert!(v["max_contact_sliding"]["value"].as_f64().unwrap() < 2e-3, "{v}");
+    assert_eq!(v["passed"], true, "{v}");
+    let fixed: serde_json::Value =
+        serde_json::from_str(s.run(&[&args[..], &["--fixed-supports"]].concat()).ok()).unwrap();
+    let v = &fixed["validation"];
+    assert!(v["max_contact_sliding"]["value"].as_f64().unwrap() > 0.02, "{v}");
+    assert_eq!(v["passed"], false, "{v}");
+    assert!(v["failures"].to_string().contains("slips"), "{v}");
 }

@@ -64,7 +64,8 @@ fn check(scene_name: &str) {
         early.is_empty(),
         "{scene_name}: supports lost before {knee:.1} s: {early:?}"
     );
-    // Contact seeking brings lifted supports back: 4-13 s lost in all (35-167 s without).
+    // Contact seeking brings lifted supports back: 3.7-4.4 s lost in all with rolling supports
+    // (8-12 s with fixed ones; 35-167 s without seeking).
     let lost: f64 = r.contact_losses.iter().map(|l| l.end - l.start).sum();
     assert!(
         lost < 20.0,

@@ -92,11 +92,12 @@ pub struct MotionSettings {
     /// (shorter steps converge in fewer).
     pub ik_max_iterations: usize,
     /// Point supports roll over their surfaces as their links tilt instead of turning about
-    /// a fixed centre, which slides them (see `motion/rolling.rs`). Off by default: on the
-    /// thesis climb it removes the sliding but costs CoM margin where the second foot lifts
-    /// (5 → 2–3 mm) and the re-posed swing leg collides at 0.25 m; and the validation's slip
-    /// check, which holds a contact where it landed, counts the rolled touch points as slip
-    /// (its `max_contact_sliding` is the figure that applies).
+    /// a fixed centre, which slides them (see `motion/rolling.rs`). On by default: a knee or
+    /// an elbow turning in place slides 3–4 cm on the thesis climb, which the validation's
+    /// slip check refuses and a simulated knee does not do (it rolls forward 2–3.5 cm while
+    /// the second foot pivots on its toe, and the robot rocks off a forearm). Measured in
+    /// rapier at 0.25 / 0.275 / 0.31 m: planned supports lost 3.7 / 4.0 / 4.4 s in all,
+    /// against 8.0 / 5.8 / 12.3 s with fixed centres. Costs one IK solve per posture.
     pub rolling_supports: bool,
     /// Timing of the trajectory (v_max = 0.05 rad/s).
     pub trajectory: TrajectorySettings,
@@ -120,7 +121,7 @@ impl Default for MotionSettings {
             ik_tolerance: 1e-5,
             hold_tolerance: 1e-3,
             ik_max_iterations: 200,
-            rolling_supports: false,
+            rolling_supports: true,
             trajectory: TrajectorySettings::default(),
         }
     }

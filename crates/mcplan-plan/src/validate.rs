@@ -34,7 +34,8 @@ pub struct ValidationSettings {
     pub rate_hz: f64,
     /// Velocity limit checked (rad/s).
     pub max_velocity: f64,
-    /// Largest slip of a supporting contact from where its phase holds it (m).
+    /// Largest slip of a supporting contact over its surface (m): a sole's move from where
+    /// its phase holds it, a sphere's touch point's move less what its rolling explains.
     pub max_contact_slip: f64,
     /// Penetration tolerated at contact points and links next to them (m).
     pub contact_penetration: f64,
@@ -108,7 +109,10 @@ pub struct ValidationReport {
     pub max_velocity: Extreme,
     /// Smallest CoM margin in the support polygon of the contacts held (m; > 0 inside).
     pub min_com_margin: Extreme,
-    /// Largest distance of a supporting contact from where its phase holds it (m).
+    /// Largest slip of a supporting contact over its surface (m): for a sole (a surface
+    /// contact) its move from where its phase holds it; for a sphere (a point contact) its
+    /// touch point's move less what rolling explains (`max_contact_sliding`), since a sphere
+    /// that rolls moves its touch point without slipping, and one that turns in place slips.
     pub max_contact_slip: Extreme,
     /// Deepest penetration of an obstacle or the ground by a link not in contact (m).
     pub max_penetration: Extreme,
@@ -129,8 +133,8 @@ pub struct ValidationReport {
     /// Largest distance a supporting point contact's surface slides over its support (m):
     /// its touch point's move less the rolling. A sphere held at a fixed centre while its
     /// link tilts slides by all of its rolling; one that rolls (the motion stage's
-    /// `rolling_supports`) moves its touch point instead. Reported, not a pass/fail check:
-    /// `max_contact_slip` is.
+    /// `rolling_supports`, the default) moves its touch point instead. The point contacts'
+    /// share of `max_contact_slip`, which is the pass/fail check.
     #[serde(default = "no_overlap")]
     pub max_contact_sliding: Extreme,
     /// Closest approach of a link not in contact to an obstacle (m).
@@ -283,7 +287,6 @@ pub fn validate(
             }
             let at = touch_point(robot, &kin, *c, surface);
             let moved = at - Vec3::from(p.position);
-            report.max_contact_slip.max(moved.norm(), t, || p.contact.clone());
             let cp = robot.contact(*c);
             let placement = kin.world_from_frame(cp.frame);
             if cp.kind == ContactKind::Point {
@@ -295,9 +298,11 @@ pub fn validate(
                 report.max_contact_rolling.max(rolled.norm(), t, || p.contact.clone());
                 // What the sphere's surface slides over the support: its touch point's move
                 // less what rolling explains.
-                report
-                    .max_contact_sliding
-                    .max((moved - *rolled).norm(), t, || p.contact.clone());
+                let sliding = (moved - *rolled).norm();
+                report.max_contact_sliding.max(sliding, t, || p.contact.clone());
+                report.max_contact_slip.max(sliding, t, || p.contact.clone());
+            } else {
+                report.max_contact_slip.max(moved.norm(), t, || p.contact.clone());
             }
             points.extend(touch_points(cp, placement, at).map(|v| Vector2::new(v.x, v.y)));
         }

@@ -290,7 +290,7 @@ fn capsule_self_overlap_is_confirmed_on_the_mesh_hulls() {
 /// A sphere contact whose link tilts by θ about a horizontal axis through its centre cannot
 /// stay put without slipping; rolling instead, it travels r·θ. Here the whole robot turns by
 /// θ about the world x axis through the left hand's sphere centre, joints fixed: the
-/// validation reports the hand rolling r·θ (and no slip of the held centre to speak of).
+/// validation reports the hand rolling r·θ, and, its centre held, slipping by as much.
 #[test]
 fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
     use mcplan_model::configuration::{base_pose, set_base_pose};
@@ -356,7 +356,10 @@ fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
     );
     assert_eq!(r.max_contact_rolling.what, "LHand");
     // Position and rotation are interpolated separately between the two bases, so the
-    // centre strays a little mid-way, but it is held at both ends.
+    // centre strays a little mid-way, but it is held at both ends: at the end the touch point
+    // has not moved and the sphere has turned by θ, so it has slipped by r·θ.
+    assert_eq!(r.max_contact_slip, r.max_contact_sliding);
+    assert!(r.max_contact_slip.value >= expected - 1e-9, "{:?}", r.max_contact_slip);
     assert!(r.max_contact_slip.value < 0.02, "{:?}", r.max_contact_slip);
 }
 
@@ -367,7 +370,27 @@ fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
 /// r Δθ × n at 100 Hz, and the sliding left is the spline's interpolation error.
 #[test]
 fn rolling_supports_roll_the_knees_and_elbows_instead_of_sliding_them() {
-    let (_, fixed) = thesis();
+    let (_, rolled) = thesis();
+    assert!(
+        rolled.max_contact_rolling.value > 0.02,
+        "{:?}",
+        rolled.max_contact_rolling
+    );
+    assert!(
+        rolled.max_contact_sliding.value < 2e-3,
+        "{:?}",
+        rolled.max_contact_sliding
+    );
+    // The slip check is the spheres' sliding (and the soles' moves): the rolled touch points
+    // travel centimetres without slipping.
+    assert!(rolled.max_contact_slip.value < 2e-3, "{:?}", rolled.max_contact_slip);
+    let (_, fixed) = plan_with(
+        "thesis_simulation",
+        MotionSettings {
+            rolling_supports: false,
+            ..MotionSettings::default()
+        },
+    );
     assert!(
         fixed.max_contact_rolling.value > 0.02,
         "{:?}",
@@ -379,24 +402,10 @@ fn rolling_supports_roll_the_knees_and_elbows_instead_of_sliding_them() {
         fixed.max_contact_sliding,
         fixed.max_contact_rolling
     );
-    let (_, rolled) = plan_with(
-        "thesis_simulation",
-        MotionSettings {
-            rolling_supports: true,
-            ..MotionSettings::default()
-        },
-    );
+    assert_eq!(fixed.max_contact_slip, fixed.max_contact_sliding);
     assert!(
-        rolled.max_contact_rolling.value > 0.02,
+        !fixed.passed && fixed.failures.iter().any(|f| f.contains("slips")),
         "{:?}",
-        rolled.max_contact_rolling
+        fixed.failures
     );
-    assert!(
-        rolled.max_contact_sliding.value < 2e-3,
-        "{:?}",
-        rolled.max_contact_sliding
-    );
-    // The touch points moved (by the rolling), so the slip check, which holds a contact to
-    // where it landed, sees them move.
-    assert!(rolled.max_contact_slip.value > 0.02, "{:?}", rolled.max_contact_slip);
 }

@@ -98,8 +98,8 @@ pub struct Options<'a> {
     pub rate: f64,
     /// Velocity limit of the trajectory (rad/s).
     pub max_velocity: f64,
-    /// Point supports roll instead of sliding (`MotionSettings::rolling_supports`).
-    pub rolling_supports: bool,
+    /// Point supports held at fixed centres (`MotionSettings::rolling_supports` off).
+    pub fixed_supports: bool,
     /// Execute the motion in the simulator.
     pub simulate: bool,
     /// Simulation settings file (JSON), if given.
@@ -358,7 +358,7 @@ fn plan_settings(o: &Options) -> Result<PlanSettings> {
                 keyframes,
                 motion: MotionSettings {
                     trajectory,
-                    rolling_supports: o.rolling_supports,
+                    rolling_supports: !o.fixed_supports,
                     ..MotionSettings::default()
                 },
                 validation: ValidationSettings {

@@ -107,8 +107,24 @@ impl MotionPlanner<'_> {
             let mut pose = base_pose(model, &seed);
             pose.translation.vector += base_shift;
             set_base_pose(model, &mut seed, &pose);
-            let problem = self.problem(tasks, constraint, &touching, s.free_clearance, &seed);
-            let result = self.solve(&problem, &seed).map_err(PlanError::Unstable)?;
+            let problem = self.problem(tasks.clone(), constraint.clone(), &touching, s.free_clearance, &seed);
+            let mut result = self.solve(&problem, &seed).map_err(PlanError::Unstable)?;
+            // The clearance rows are those of links near an obstacle at the seed: a link the
+            // re-posing brings to one (a shank to the box edge) gets its row from the answer,
+            // solved again from there.
+            for _ in 0..5 {
+                if self.clear(&result.q, &touching).map_err(PlanError::Unstable)? {
+                    break;
+                }
+                let problem = self.problem(
+                    tasks.clone(),
+                    constraint.clone(),
+                    &touching,
+                    s.free_clearance,
+                    &result.q,
+                );
+                result = self.solve(&problem, &result.q).map_err(PlanError::Unstable)?;
+            }
             base_shift = base_pose(model, &result.q).translation.vector - base_pose(model, planned).translation.vector;
             postures[k].q = result.q;
         }
