@@ -1167,13 +1167,21 @@ impl<'a> MotionPlanner<'a> {
     /// the IK can stop at its iteration limit with a link pressed into the box. (Mirror chains
     /// are left to validation, which confirms a capsule overlap on the mesh hulls.)
     fn clear(&mut self, q: &DVector<f64>, touching: &[BodyId]) -> Result<bool, MoveError> {
+        Ok(self.excess_penetration(q, touching)? <= 0.0)
+    }
+
+    /// The deepest penetration of an obstacle beyond what a posture may keep (half of what
+    /// validation tolerates), over the robot's shapes (m; ≤ 0 when clear, infinite when too
+    /// deep to measure).
+    fn excess_penetration(&mut self, q: &DVector<f64>, touching: &[BodyId]) -> Result<f64, MoveError> {
         let kin = forward_kinematics(&self.robot.model, &mut self.data, q).map_err(|e| e.to_string())?;
-        let deeper = |p: Result<Option<mcplan_geometry::Proximity>, _>, allowed: f64| match p {
-            Ok(Some(p)) => -p.distance > allowed,
-            Ok(None) => false,
+        let excess = |p: Result<Option<mcplan_geometry::Proximity>, _>, allowed: f64| match p {
+            Ok(Some(p)) => -p.distance - allowed,
+            Ok(None) => f64::NEG_INFINITY,
             // Too deep for parry's EPA to measure (pairs not in closed form: meshes, boxes).
-            Err(_) => true,
+            Err(_) => f64::INFINITY,
         };
+        let mut worst = f64::NEG_INFINITY;
         for (k, shape) in self.collisions.robot_shapes().iter().enumerate() {
             let allowed = if touching.contains(&shape.body) {
                 0.5 * PENETRATION_TOLERANCE
@@ -1183,12 +1191,10 @@ impl<'a> MotionPlanner<'a> {
             for o in 0..self.collisions.obstacles().len() {
                 let a = ShapeRef::Robot(mcplan_geometry::RobotShapeId(k));
                 let b = ShapeRef::Obstacle(ObstacleId(o));
-                if deeper(proximity(&self.collisions, &kin, a, b, 0.0), allowed) {
-                    return Ok(false);
-                }
+                worst = worst.max(excess(proximity(&self.collisions, &kin, a, b, 0.0), allowed));
             }
         }
-        Ok(true)
+        Ok(worst)
     }
 
     fn closest_obstacle(&mut self, q: &DVector<f64>, moving: &[BodyId]) -> Result<Option<(f64, Vec3)>, MoveError> {

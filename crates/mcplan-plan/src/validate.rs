@@ -1,6 +1,7 @@
 //! Validation of a motion, sampled at a fixed rate (100 Hz by default): joint limits, the
 //! velocity limit, the CoM inside the support polygon of the contacts held at that moment,
-//! every supporting contact held in place, no penetration of the obstacles or the ground
+//! every supporting contact held without slipping (a sole in place, a sphere rolling but not
+//! sliding), no penetration of the obstacles or the ground
 //! other than at contact points, no self-penetration, and the clearance of the free links.
 
 use mcplan_geometry::{CollisionModel, ObstacleId, RobotShapeId, ShapeRef, proximity};

@@ -363,11 +363,11 @@ fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
     assert!(r.max_contact_slip.value < 0.02, "{:?}", r.max_contact_slip);
 }
 
-/// The default plan holds each knee and elbow sphere at a fixed centre while its link tilts,
-/// so its surface slides over the box by as much as it would roll (centimetres). With
-/// `rolling_supports` the postures are solved again so that the spheres roll: their touch
-/// points move by the rolling, measured independently by the validation's integration of
-/// r Δθ × n at 100 Hz, and the sliding left is the spline's interpolation error.
+/// The default plan (`rolling_supports`) solves the postures again so that the knee and elbow
+/// spheres roll: their touch points move by the rolling, measured independently by the
+/// validation's integration of r Δθ × n at 100 Hz, and the sliding left is the spline's
+/// interpolation error. Held at fixed centres while their links tilt, their surfaces slide
+/// over the box by as much as they would roll (centimetres), and the slip check refuses it.
 #[test]
 fn rolling_supports_roll_the_knees_and_elbows_instead_of_sliding_them() {
     let (_, rolled) = thesis();

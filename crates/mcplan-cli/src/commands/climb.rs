@@ -586,7 +586,7 @@ fn table(s: &Summary) -> String {
             &v.max_contact_rolling,
         ),
         (
-            "contact sliding (info)",
+            "contact sliding (spheres)",
             v.max_contact_sliding.value,
             "m",
             &v.max_contact_sliding,

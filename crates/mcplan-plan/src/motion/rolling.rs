@@ -71,10 +71,10 @@ impl MotionPlanner<'_> {
                 },
                 1.0,
             ));
-            // The CoM keeps the transitions' margin (or what the planned posture had, if less)
-            // in the supports of the segments on both sides of it (those held by this posture
-            // and the one before, and by this one and the next): where a foot lifts, the CoM
-            // must already be over what remains.
+            // The CoM keeps the margin the planned posture had (up to `arc_com_margin`, at
+            // least half `com_margin`) in the supports of the segments on both sides of it
+            // (those held by this posture and the one before, and by this one and the next):
+            // where a foot lifts, the CoM must already be over what remains.
             let com = forward_kinematics(model, &mut self.data, planned)
                 .map_err(|e| PlanError::Invalid(e.to_string()))?
                 .com();
@@ -109,21 +109,28 @@ impl MotionPlanner<'_> {
             set_base_pose(model, &mut seed, &pose);
             let problem = self.problem(tasks.clone(), constraint.clone(), &touching, s.free_clearance, &seed);
             let mut result = self.solve(&problem, &seed).map_err(PlanError::Unstable)?;
-            // The clearance rows are those of links near an obstacle at the seed: a link the
-            // re-posing brings to one (a shank to the box edge) gets its row from the answer,
-            // solved again from there.
+            // An IK stopped at its iteration limit can leave a link pressed into an obstacle
+            // (a planted knee's shank into the box edge, 8.7 mm): solved again from its last
+            // answer (fresh iterations, the rows of the links near an obstacle there) up to
+            // five times, the answer pressing least kept. (Progress comes in steps: 8.7, 3.9,
+            // 3.9, then 0.5 mm on the wide-forearm demonstration.)
+            let mut depth = self
+                .excess_penetration(&result.q, &touching)
+                .map_err(PlanError::Unstable)?;
+            let mut last = result.q.clone();
             for _ in 0..5 {
-                if self.clear(&result.q, &touching).map_err(PlanError::Unstable)? {
+                if depth <= 0.0 {
                     break;
                 }
-                let problem = self.problem(
-                    tasks.clone(),
-                    constraint.clone(),
-                    &touching,
-                    s.free_clearance,
-                    &result.q,
-                );
-                result = self.solve(&problem, &result.q).map_err(PlanError::Unstable)?;
+                let problem = self.problem(tasks.clone(), constraint.clone(), &touching, s.free_clearance, &last);
+                let again = self.solve(&problem, &last).map_err(PlanError::Unstable)?;
+                let pressed = self
+                    .excess_penetration(&again.q, &touching)
+                    .map_err(PlanError::Unstable)?;
+                last = again.q.clone();
+                if pressed < depth {
+                    (result, depth) = (again, pressed);
+                }
             }
             base_shift = base_pose(model, &result.q).translation.vector - base_pose(model, planned).translation.vector;
             postures[k].q = result.q;
