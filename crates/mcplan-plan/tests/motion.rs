@@ -287,6 +287,22 @@ fn capsule_self_overlap_is_confirmed_on_the_mesh_hulls() {
     assert!(!without.passed);
 }
 
+/// `motion` reduced to its first posture held for one segment (two knots), for tests that
+/// then move the base.
+fn first_posture_held(motion: &mcplan_trajectory::Motion) -> mcplan_trajectory::Motion {
+    let mut motion = motion.clone();
+    let waypoint = motion.trajectory.waypoints[0].clone();
+    motion.trajectory = mcplan_trajectory::Trajectory::through(
+        motion.trajectory.joint_names.clone(),
+        vec![waypoint.clone(), waypoint],
+        &mcplan_trajectory::TrajectorySettings::default(),
+    )
+    .unwrap();
+    motion.duration = motion.trajectory.duration();
+    motion.labels.truncate(2);
+    motion
+}
+
 /// A sphere contact whose link tilts by θ about a horizontal axis through its centre cannot
 /// stay put without slipping; rolling instead, it travels r·θ. Here the whole robot turns by
 /// θ about the world x axis through the left hand's sphere centre, joints fixed: the
@@ -303,16 +319,7 @@ fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
     let model = &robot.model;
     let hand = robot.contact_id("LHand").unwrap();
     let cp = robot.contact(hand);
-    let mut motion = plan.motion.clone();
-    let waypoint = motion.trajectory.waypoints[0].clone();
-    motion.trajectory = mcplan_trajectory::Trajectory::through(
-        motion.trajectory.joint_names.clone(),
-        vec![waypoint.clone(), waypoint],
-        &mcplan_trajectory::TrajectorySettings::default(),
-    )
-    .unwrap();
-    motion.duration = motion.trajectory.duration();
-    motion.labels.truncate(2);
+    let mut motion = first_posture_held(&plan.motion);
     let mut q = mcplan_model::configuration::neutral(model);
     let b = motion.base[0];
     let rotation = mcplan_model::math::quat_from_xyzw(b.quaternion_xyzw, 1e-9).unwrap();
@@ -407,5 +414,44 @@ fn rolling_supports_roll_the_knees_and_elbows_instead_of_sliding_them() {
         !fixed.passed && fixed.failures.iter().any(|f| f.contains("slips")),
         "{:?}",
         fixed.failures
+    );
+}
+
+/// A sole slips by its move: the standing robot translated 1 cm along x, joints fixed, with its
+/// left foot's phase held where it started, slips 1 cm at the end, which the check refuses
+/// (soles do not roll: the sphere rule does not apply to them).
+#[test]
+fn a_sole_that_moves_slips_by_its_move() {
+    let (plan, _) = thesis();
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+    let mut motion = first_posture_held(&plan.motion);
+    let start = motion.base[0];
+    let mut moved = start;
+    moved.position[0] += 0.01;
+    motion.base = vec![start, moved];
+    let foot = motion
+        .contact_phases
+        .iter()
+        .find(|p| p.contact == "LFoot" && p.start == 0.0)
+        .cloned()
+        .unwrap();
+    motion.contact_phases = vec![mcplan_trajectory::SupportInterval {
+        start: 0.0,
+        end: motion.duration,
+        ..foot
+    }];
+    let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
+    assert!(
+        (r.max_contact_slip.value - 0.01).abs() < 1e-6,
+        "{:?}",
+        r.max_contact_slip
+    );
+    assert_eq!(r.max_contact_slip.what, "LFoot");
+    assert_eq!(r.max_contact_rolling.value, 0.0, "{:?}", r.max_contact_rolling);
+    assert!(
+        !r.passed && r.failures.iter().any(|f| f.contains("LFoot slips")),
+        "{:?}",
+        r.failures
     );
 }
