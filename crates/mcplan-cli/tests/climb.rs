@@ -301,4 +301,19 @@ fn supports_roll_unless_fixed_supports_is_given() {
     assert!(v["max_contact_sliding"]["value"].as_f64().unwrap() > 0.02, "{v}");
     assert_eq!(v["passed"], false, "{v}");
     assert!(v["failures"].to_string().contains("slips"), "{v}");
+    // A settings file replaces the flag: both at once is a usage error, not a silent choice.
+    let settings = s.write("p.json", "{}");
+    let both = s.run(
+        &[
+            &args[..],
+            &["--fixed-supports", "--plan-settings", settings.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    assert_eq!(both.code, 2, "{}", both.stderr);
+    assert!(
+        both.stderr.contains("--fixed-supports") && !both.stderr.contains("panicked"),
+        "{}",
+        both.stderr
+    );
 }
