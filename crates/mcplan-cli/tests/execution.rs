@@ -44,9 +44,8 @@ fn check(scene_name: &str) {
         "{scene_name}: the last row's base is {moved} m from the final one"
     );
     // Every planned support holds up to the first knee's landing. (Later, lifting the second
-    // foot with the CoM 5 mm inside the support of forearms and knee, the robot rocks onto
-    // its right side and a forearm lifts for moments: the swing shank's clearance from the box
-    // edge stops the weight shift there.)
+    // foot with the CoM 1.3-2 cm inside the support of forearms and knee, the robot rocks
+    // onto its right side and the left forearm lifts for moments at 0.25 and 0.31 m.)
     let knee = motion
         .contact_phases
         .iter()
@@ -64,11 +63,12 @@ fn check(scene_name: &str) {
         early.is_empty(),
         "{scene_name}: supports lost before {knee:.1} s: {early:?}"
     );
-    // Contact seeking brings lifted supports back: 3.7-4.4 s lost in all with rolling supports
-    // (8-12 s with fixed ones; 35-167 s without seeking).
+    // Contact seeking brings lifted supports back: 1.3-3.6 s lost in all with the CoM raised
+    // before the second foot lifts, 3.5-4.4 s without, 8-12 s with fixed supports, 35-167 s
+    // without seeking.
     let lost: f64 = r.contact_losses.iter().map(|l| l.end - l.start).sum();
     assert!(
-        lost < 20.0,
+        lost < 10.0,
         "{scene_name}: supports lost for {lost:.1} s: {:?}",
         r.contact_losses
     );

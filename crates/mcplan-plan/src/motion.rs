@@ -66,6 +66,13 @@ pub struct MotionSettings {
     /// and where the second foot lifts on the thesis climb, stopping at the ellipse
     /// left the CoM by the left knee's corner of the polygon and the simulated robot fell.
     pub centring_margin: f64,
+    /// Where the pelvis loop stops short of `centring_margin` (its pull towards the
+    /// ellipse's centre blocked), the CoM row itself is raised to this margin, or halfway
+    /// to it, before the contacts break (m; at most `centring_margin` turns it off). On the
+    /// thesis climb the loop leaves the CoM 5 mm inside at the second foot's lift; raised
+    /// (to 1.3 / 2.0 / 1.5 cm at 0.25 / 0.275 / 0.31 m), the simulated supports are lost
+    /// 1.9 / 1.3 / 3.6 s in all, against 3.5 / 4.0 / 4.4 s (rapier, measured 2026-12-24).
+    pub break_margin: f64,
     /// Along a move's arc the CoM keeps the margin it reached at the transition posture, up
     /// to this (m): the moving limb's weight would otherwise drag it to `com_margin` from
     /// the edge, where a simulated robot tips at the first tracking error.
@@ -99,6 +106,13 @@ pub struct MotionSettings {
     /// rapier at 0.25 / 0.275 / 0.31 m: planned supports lost 3.7 / 4.0 / 4.4 s in all,
     /// against 8.0 / 5.8 / 12.3 s with fixed centres. Costs one IK solve per posture.
     pub rolling_supports: bool,
+    /// With `rolling_supports`, a point support alone on its link (a knee) does not turn
+    /// about the surface's normal either: a knee is the shank lying along the box, a line
+    /// contact that turns only by sliding its length over it. Off by default, measured in
+    /// rapier (the plan turns the left knee 1 rad while the right leg swings up; held, the
+    /// last knee lands, 0.2–0.6 s lost instead of 1.8 s, but the forearm rocking at the
+    /// second foot's lift grows: 30 s lost at 0.275 m, and the climb at 0.31 m falls).
+    pub hold_spin: bool,
     /// Timing of the trajectory (v_max = 0.05 rad/s).
     pub trajectory: TrajectorySettings,
 }
@@ -111,6 +125,7 @@ impl Default for MotionSettings {
             ellipse_fit: EllipseFit::LeastSquares,
             com_margin: 0.005,
             centring_margin: 0.01,
+            break_margin: 0.02,
             arc_com_margin: 0.03,
             pelvis_weight: 1.0,
             posture_weight: 0.05,
@@ -122,6 +137,7 @@ impl Default for MotionSettings {
             hold_tolerance: 1e-3,
             ik_max_iterations: 200,
             rolling_supports: true,
+            hold_spin: false,
             trajectory: TrajectorySettings::default(),
         }
     }
@@ -231,6 +247,8 @@ pub struct MotionPlanner<'a> {
     data: Data,
     ik_solves: usize,
     ik_iterations: usize,
+    /// Whether the last `plan_move` raised its CoM row to `break_margin`.
+    raised: bool,
     /// Shape pairs of mirror chains kept apart (knees when kneeling).
     self_pairs: Vec<(mcplan_geometry::RobotShapeId, mcplan_geometry::RobotShapeId)>,
 }
@@ -274,6 +292,7 @@ impl<'a> MotionPlanner<'a> {
             data,
             ik_solves: 0,
             ik_iterations: 0,
+            raised: false,
         })
     }
 
@@ -394,7 +413,18 @@ impl<'a> MotionPlanner<'a> {
             let mut done = None;
             let (started, solves_before) = (std::time::Instant::now(), self.ik_solves);
             for (_, group) in &scored {
-                match self.plan_move(&q, &current, group, state, q_target) {
+                // With the CoM raised to `break_margin` the arc keeps more margin too, which
+                // can leave no collision-free arc (the right leg at 0.31 m): planned again
+                // raised halfway, then not at all.
+                let s = self.settings;
+                let mut result = self.plan_move(&q, &current, group, state, q_target, s.break_margin);
+                for lower in [0.5 * (s.break_margin + s.centring_margin), 0.0] {
+                    if result.is_ok() || !self.raised {
+                        break;
+                    }
+                    result = self.plan_move(&q, &current, group, state, q_target, lower);
+                }
+                match result {
                     Ok(result) => {
                         done = Some(result);
                         break;
@@ -457,7 +487,8 @@ impl<'a> MotionPlanner<'a> {
         groups
     }
 
-    /// One chain's move: transition posture, then the arc to the new contacts.
+    /// One chain's move: transition posture (its CoM row raised to `raise_to` where the
+    /// pelvis loop stops short of `centring_margin`), then the arc to the new contacts.
     fn plan_move(
         &mut self,
         q_start: &DVector<f64>,
@@ -465,7 +496,9 @@ impl<'a> MotionPlanner<'a> {
         group: &Group,
         state: usize,
         q_target: &DVector<f64>,
+        raise_to: f64,
     ) -> Result<(Vec<Posture>, ContactMove, Vec<HeldContact>), MoveError> {
+        self.raised = false;
         let robot = self.robot;
         let model = &robot.model;
         let s = self.settings;
@@ -557,6 +590,44 @@ impl<'a> MotionPlanner<'a> {
             // the lift (0.25 and 0.275 m, measured 2026-12-24).
             pelvis += 0.5 * (e.center - com);
         }
+        // Where the loop's pull is blocked (the second foot's lift: the target runs ahead
+        // while the swing shank's clearance stops the pelvis, the CoM 5 mm from the edge
+        // between the left knee and the right elbow), the CoM row itself is raised to
+        // `raise_to` (`break_margin` first), or halfway there: the IK then finds the
+        // sideways shift that the pull towards the ellipse's centre never asks for.
+        let reached = polygon.signed_margin(&com);
+        if reached < s.centring_margin && raise_to > s.centring_margin {
+            let mut tasks: Vec<Task> = current.iter().map(|c| c.task(robot)).collect();
+            tasks.push(pelvis_task(pelvis, s.pelvis_weight));
+            tasks.push(posture_task(model, q_start, s.posture_weight));
+            'raise: for margin in [raise_to, 0.5 * (raise_to + reached)] {
+                let Some(raised) = com_constraint(&polygon, margin) else {
+                    continue;
+                };
+                // Solved again from its answer when it stops short of the holds (the pivoting
+                // toe 1.3 mm off at 0.275 m) or of its clearance rows.
+                let mut seed = q.clone();
+                for _ in 0..3 {
+                    let problem = self.problem(
+                        tasks.clone(),
+                        Some(raised.clone()),
+                        &touching_all,
+                        s.free_clearance,
+                        &seed,
+                    );
+                    let result = self.solve(&problem, &seed)?;
+                    if held(&result.residuals[..current.len()], s.hold_tolerance)
+                        && self.clear(&result.q, &touching_all)?
+                    {
+                        q = result.q;
+                        com = self.com(&q)?;
+                        self.raised = true;
+                        break 'raise;
+                    }
+                    seed = result.q;
+                }
+            }
+        }
         let com_margin = polygon.signed_margin(&com);
         // The IK meets the CoM row to its constraint tolerance (1e-4 m).
         if com_margin < s.com_margin - 1e-4 {
@@ -567,7 +638,10 @@ impl<'a> MotionPlanner<'a> {
         }
         let q_transition = q.clone();
         let com_at_transition = com;
-        let arc_margin = (com_margin - 1e-3).clamp(s.com_margin, s.arc_com_margin.max(s.com_margin));
+        // The arc keeps the margin the pelvis loop reached, not the raised one: held 19 mm in,
+        // the right leg's arc at 0.31 m found no collision-free path and the replanning cost
+        // 3 s, for the same simulated climbs at all three heights.
+        let arc_margin = (reached - 1e-3).clamp(s.com_margin, s.arc_com_margin.max(s.com_margin));
         let com_polygon = com_constraint(&polygon, arc_margin).unwrap_or(com_polygon);
         postures.push(Posture {
             q: q.clone(),

@@ -134,6 +134,7 @@ impl MotionSettings {
         non_negative("motion.com_margin", self.com_margin)?;
         non_negative("motion.arc_com_margin", self.arc_com_margin)?;
         non_negative("motion.centring_margin", self.centring_margin)?;
+        non_negative("motion.break_margin", self.break_margin)?;
         non_negative("motion.pelvis_weight", self.pelvis_weight)?;
         non_negative("motion.posture_weight", self.posture_weight)?;
         positive("motion.path_weight", self.path_weight)?;
@@ -165,6 +166,7 @@ impl ValidationSettings {
         positive("validation.max_velocity", self.max_velocity)?;
         non_negative("validation.max_contact_slip", self.max_contact_slip)?;
         non_negative("validation.contact_penetration", self.contact_penetration)?;
-        non_negative("validation.penetration", self.penetration)
+        non_negative("validation.penetration", self.penetration)?;
+        non_negative("validation.off_surface", self.off_surface)
     }
 }

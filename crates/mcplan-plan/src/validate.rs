@@ -1,7 +1,8 @@
 //! Validation of a motion, sampled at a fixed rate (100 Hz by default): joint limits, the
 //! velocity limit, the CoM inside the support polygon of the contacts held at that moment,
 //! every supporting contact held without slipping (a sole in place, a sphere rolling but not
-//! sliding), no penetration of the obstacles or the ground
+//! sliding) and on its surface (a sphere rolled or a sole set over an edge is not held), no
+//! penetration of the obstacles or the ground
 //! other than at contact points, no self-penetration, and the clearance of the free links.
 
 use mcplan_geometry::{CollisionModel, ObstacleId, RobotShapeId, ShapeRef, proximity};
@@ -42,6 +43,9 @@ pub struct ValidationSettings {
     pub contact_penetration: f64,
     /// Penetration tolerated anywhere else, and between the robot's own links (m).
     pub penetration: f64,
+    /// How far a supporting contact's touch point (a sphere's, or a sole's corner) may lie
+    /// outside its surface's edges (m).
+    pub off_surface: f64,
 }
 
 impl Default for ValidationSettings {
@@ -52,6 +56,7 @@ impl Default for ValidationSettings {
             max_contact_slip: 5e-3,
             contact_penetration: PENETRATION_TOLERANCE,
             penetration: FREE_PENETRATION_TOLERANCE,
+            off_surface: 1e-3,
         }
     }
 }
@@ -138,6 +143,17 @@ pub struct ValidationReport {
     /// share of `max_contact_slip`, which is the pass/fail check.
     #[serde(default = "no_overlap")]
     pub max_contact_sliding: Extreme,
+    /// Largest turn of a supporting point contact about its surface's normal over its phase
+    /// (rad): a sphere spinning in place neither rolls nor slides its touch point, so the two
+    /// figures above miss it; a real contact resists it only by friction over its small
+    /// patch. Reported, not a pass/fail check.
+    #[serde(default = "no_overlap")]
+    pub max_contact_spin: Extreme,
+    /// Farthest a supporting contact's touch point (a sphere's, or a sole's corner) lies
+    /// outside its surface's edges (m; 0 when on it): a sphere that rolls moves its touch
+    /// point, and rolled over a box's edge it is no longer held.
+    #[serde(default = "no_overlap")]
+    pub max_off_surface: Extreme,
     /// Closest approach of a link not in contact to an obstacle (m).
     pub min_clearance: Extreme,
     /// Every check passed.
@@ -233,14 +249,16 @@ pub fn validate(
         max_capsule_self_overlap: Extreme::new(0.0),
         max_contact_rolling: Extreme::new(0.0),
         max_contact_sliding: Extreme::new(0.0),
+        max_contact_spin: Extreme::new(0.0),
+        max_off_surface: Extreme::new(0.0),
         min_clearance: Extreme::new(f64::INFINITY),
         passed: true,
         failures: Vec::new(),
     };
     let shapes = cm.robot_shapes().len();
-    // Per phase of a point contact: its frame's orientation at the last sample and the
-    // rolling displacement so far.
-    let mut rolling: Vec<Option<(Rotation3<f64>, Vec3)>> = vec![None; phases.len()];
+    // Per phase of a point contact: its frame's orientation at the last sample, the rolling
+    // displacement and the turn about the normal so far.
+    let mut rolling: Vec<Option<(Rotation3<f64>, Vec3, f64)>> = vec![None; phases.len()];
     for &t in &times {
         motion.trajectory.position_at(t, &mut joints);
         motion.trajectory.velocity_at(t, &mut vel);
@@ -292,11 +310,13 @@ pub fn validate(
             let placement = kin.world_from_frame(cp.frame);
             if cp.kind == ContactKind::Point {
                 let now = placement.rotation;
-                let (before, rolled) = rolling[k].get_or_insert((now, Vec3::zeros()));
+                let (before, rolled, spin) = rolling[k].get_or_insert((now, Vec3::zeros(), 0.0));
                 let turn = log3(&(now * before.inverse()));
                 *rolled += cp.radius * turn.cross(&surface.normal());
+                *spin += turn.dot(&surface.normal());
                 *before = now;
                 report.max_contact_rolling.max(rolled.norm(), t, || p.contact.clone());
+                report.max_contact_spin.max(spin.abs(), t, || p.contact.clone());
                 // What the sphere's surface slides over the support: its touch point's move
                 // less what rolling explains.
                 let sliding = (moved - *rolled).norm();
@@ -305,7 +325,12 @@ pub fn validate(
             } else {
                 report.max_contact_slip.max(moved.norm(), t, || p.contact.clone());
             }
-            points.extend(touch_points(cp, placement, at).map(|v| Vector2::new(v.x, v.y)));
+            for v in touch_points(cp, placement, at) {
+                let [x, y] = surface.clamp_xy([v.x, v.y], 0.0);
+                let off = Vector2::new(v.x - x, v.y - y).norm();
+                report.max_off_surface.max(off, t, || p.contact.clone());
+                points.push(Vector2::new(v.x, v.y));
+            }
         }
         let com = kin.com();
         let margin = SupportPolygon::from_points(&points).signed_margin(&Vector2::new(com.x, com.y));
@@ -401,6 +426,16 @@ pub fn validate(
             r.max_contact_slip.what,
             r.max_contact_slip.value * 1e3,
             r.max_contact_slip.time
+        ),
+    );
+    check(
+        &mut failures,
+        r.max_off_surface.value <= settings.off_surface,
+        format!(
+            "contact {} is {:.1} mm off its surface at {:.2} s",
+            r.max_off_surface.what,
+            r.max_off_surface.value * 1e3,
+            r.max_off_surface.time
         ),
     );
     check(

@@ -124,8 +124,18 @@ fn the_thesis_climb_validates_at_every_sample_at_three_heights() {
         // Every transition posture holds the CoM in the remaining support and in its
         // least-squares ellipse (eq. 4.28), and the moves end on the obstacle: the last contact
         // phases are all on the box.
+        // Every contact breaks with the CoM at least `centring_margin` inside what remains:
+        // where the pelvis loop stops short (the second foot's lift, 5 mm), the CoM row is
+        // raised towards `break_margin`.
         for m in plan.transitions.iter().flat_map(|t| &t.moves) {
             assert!(m.com_margin >= plan.settings.com_margin - 1e-6, "{name}: {m:?}");
+            assert!(
+                m.com_margin >= plan.settings.centring_margin - 1e-4,
+                "{name}: {} -> {}: the CoM {:.4} m inside",
+                m.breaks.join("+"),
+                m.makes.join("+"),
+                m.com_margin
+            );
             let e = m.ellipse.as_ref().expect("every Csup of the climb has an area");
             assert!(m.com_in_ellipse, "{name}: {m:?}");
             assert!(m.com_focal_sum.is_some_and(|d| d <= e.string_length), "{name}: {m:?}");
@@ -303,22 +313,22 @@ fn first_posture_held(motion: &mcplan_trajectory::Motion) -> mcplan_trajectory::
     motion
 }
 
-/// A sphere contact whose link tilts by θ about a horizontal axis through its centre cannot
-/// stay put without slipping; rolling instead, it travels r·θ. Here the whole robot turns by
-/// θ about the world x axis through the left hand's sphere centre, joints fixed: the
-/// validation reports the hand rolling r·θ, and, its centre held, slipping by as much.
-#[test]
-fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
+/// The first posture held, turned rigidly (joints fixed) by `theta` about the world `axis`
+/// through the left hand's sphere centre over its one segment, the left hand its one support
+/// (on `surface`, where it touches at the start). Returns the motion and the sphere's centre.
+fn hand_turned(
+    axis: &nalgebra::Unit<mcplan_model::math::Vec3>,
+    theta: f64,
+    surface: &str,
+) -> (mcplan_trajectory::Motion, mcplan_model::math::Vec3) {
     use mcplan_model::configuration::{base_pose, set_base_pose};
     use mcplan_model::math::{Vec3, quat_to_xyzw};
     use nalgebra::{Translation3, UnitQuaternion};
 
     let (plan, _) = thesis();
     let robot = mcplan_robot::builtin("coman").unwrap();
-    let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
     let model = &robot.model;
-    let hand = robot.contact_id("LHand").unwrap();
-    let cp = robot.contact(hand);
+    let cp = robot.contact(robot.contact_id("LHand").unwrap());
     let mut motion = first_posture_held(&plan.motion);
     let mut q = mcplan_model::configuration::neutral(model);
     let b = motion.base[0];
@@ -334,10 +344,8 @@ fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
     let mut data = mcplan_model::Data::new(model);
     let kin = mcplan_model::forward_kinematics(model, &mut data, &q).unwrap();
     let centre = kin.world_from_frame(cp.frame).translation.vector;
-    let theta = 0.2;
-    let turn = Translation3::from(centre)
-        * nalgebra::Rotation3::from_axis_angle(&Vec3::x_axis(), theta)
-        * Translation3::from(-centre);
+    let turn =
+        Translation3::from(centre) * nalgebra::Rotation3::from_axis_angle(axis, theta) * Translation3::from(-centre);
     let turned = turn * base_pose(model, &q);
     let quat = UnitQuaternion::from_rotation_matrix(&turned.rotation);
     motion.base = vec![
@@ -349,11 +357,25 @@ fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
     ];
     motion.contact_phases = vec![mcplan_trajectory::SupportInterval {
         contact: "LHand".into(),
-        surface: "ground".into(),
+        surface: surface.into(),
         start: 0.0,
         end: motion.duration,
         position: (centre - cp.radius * Vec3::z()).into(),
     }];
+    (motion, centre)
+}
+
+/// A sphere contact whose link tilts by θ about a horizontal axis through its centre cannot
+/// stay put without slipping; rolling instead, it travels r·θ. Here the whole robot turns by
+/// θ about the world x axis through the left hand's sphere centre, joints fixed: the
+/// validation reports the hand rolling r·θ, and, its centre held, slipping by as much.
+#[test]
+fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+    let cp = robot.contact(robot.contact_id("LHand").unwrap());
+    let theta = 0.2;
+    let (motion, _) = hand_turned(&mcplan_model::math::Vec3::x_axis(), theta, "ground");
     let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
     let expected = cp.radius * theta;
     assert!(
@@ -362,12 +384,62 @@ fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
         r.max_contact_rolling
     );
     assert_eq!(r.max_contact_rolling.what, "LHand");
+    // A tilt is no spin about the normal.
+    assert!(r.max_contact_spin.value < 1e-9, "{:?}", r.max_contact_spin);
     // Position and rotation are interpolated separately between the two bases, so the
     // centre strays a little mid-way, but it is held at both ends: at the end the touch point
     // has not moved and the sphere has turned by θ, so it has slipped by r·θ.
     assert_eq!(r.max_contact_slip, r.max_contact_sliding);
     assert!(r.max_contact_slip.value >= expected - 1e-9, "{:?}", r.max_contact_slip);
     assert!(r.max_contact_slip.value < 0.02, "{:?}", r.max_contact_slip);
+}
+
+/// A sphere turning about the surface's normal through its centre neither rolls nor moves
+/// its touch point: only the spin figure sees it, as the angle turned.
+#[test]
+fn a_point_contact_turning_about_the_normal_is_reported_spinning_by_its_angle() {
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+    let phi = 0.3;
+    let (motion, _) = hand_turned(&mcplan_model::math::Vec3::z_axis(), -phi, "ground");
+    let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
+    assert!(
+        (r.max_contact_spin.value - phi).abs() < 1e-9,
+        "{:?} vs {phi}",
+        r.max_contact_spin
+    );
+    assert_eq!(r.max_contact_spin.what, "LHand");
+    assert!(r.max_contact_rolling.value < 1e-9, "{:?}", r.max_contact_rolling);
+}
+
+/// A support whose touch point is beyond its surface's edge is not held, whatever its height:
+/// the standing robot's left hand given a phase on the box top, which begins at x = 0.23 m
+/// (centre 0.63 m, 0.8 m deep), is off it by 0.23 m less the touch point's x.
+#[test]
+fn a_support_beyond_its_surfaces_edge_is_refused() {
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+    let (motion, centre) = hand_turned(&mcplan_model::math::Vec3::z_axis(), 0.0, "box.top");
+    assert!(centre.x < 0.23 && centre.y.abs() < 0.6, "{centre:?}");
+    let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
+    let expected = 0.23 - centre.x;
+    assert!(
+        (r.max_off_surface.value - expected).abs() < 1e-9,
+        "{:?} vs {expected}",
+        r.max_off_surface
+    );
+    assert!(
+        !r.passed
+            && r.failures
+                .iter()
+                .any(|f| f.contains("LHand is") && f.contains("off its surface")),
+        "{:?}",
+        r.failures
+    );
+    // On the ground, which has no edges, the same hand is on its surface.
+    let (motion, _) = hand_turned(&mcplan_model::math::Vec3::z_axis(), 0.0, "ground");
+    let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
+    assert_eq!(r.max_off_surface.value, 0.0, "{:?}", r.max_off_surface);
 }
 
 /// The default plan (`rolling_supports`) solves the postures again so that the knee and elbow
@@ -391,6 +463,11 @@ fn rolling_supports_roll_the_knees_and_elbows_instead_of_sliding_them() {
     // The slip check is the spheres' sliding (and the soles' moves): the rolled touch points
     // travel centimetres without slipping.
     assert!(rolled.max_contact_slip.value < 2e-3, "{:?}", rolled.max_contact_slip);
+    // Every rolled touch point stays on the box top. The left knee turns about the vertical
+    // while the right leg swings up (reported; `hold_spin` holds it).
+    assert!(rolled.max_off_surface.value == 0.0, "{:?}", rolled.max_off_surface);
+    assert!(rolled.max_contact_spin.value > 0.5, "{:?}", rolled.max_contact_spin);
+    assert_eq!(rolled.max_contact_spin.what, "LKnee");
     let (_, fixed) = plan_with(
         "thesis_simulation",
         MotionSettings {
@@ -410,11 +487,31 @@ fn rolling_supports_roll_the_knees_and_elbows_instead_of_sliding_them() {
         fixed.max_contact_rolling
     );
     assert_eq!(fixed.max_contact_slip, fixed.max_contact_sliding);
+    assert!(fixed.max_contact_spin.value > 0.5, "{:?}", fixed.max_contact_spin);
     assert!(
         !fixed.passed && fixed.failures.iter().any(|f| f.contains("slips")),
         "{:?}",
         fixed.failures
     );
+}
+
+/// `hold_spin`: a point support alone on its link keeps its turn about the normal as it
+/// rolls, so the knee that the default plan turns by 1 rad about the vertical turns by less
+/// than a hundredth; the plan still passes validation (the forearms, two supports on one
+/// link, have their turn fixed by them and get no extra row).
+#[test]
+fn held_spin_keeps_a_knee_from_turning_about_the_vertical() {
+    let (_, r) = plan_with(
+        "thesis_simulation",
+        MotionSettings {
+            hold_spin: true,
+            ..MotionSettings::default()
+        },
+    );
+    assert!(r.passed, "{:?}", r.failures);
+    assert!(r.max_contact_spin.value < 0.01, "{:?}", r.max_contact_spin);
+    assert!(r.max_contact_rolling.value > 0.02, "{:?}", r.max_contact_rolling);
+    assert!(r.max_contact_slip.value < 3e-3, "{:?}", r.max_contact_slip);
 }
 
 /// A sole slips by its move: the standing robot translated 1 cm along x, joints fixed, with its

@@ -592,6 +592,18 @@ fn table(s: &Summary) -> String {
             &v.max_contact_sliding,
         ),
         (
+            "contact spin (info)",
+            v.max_contact_spin.value,
+            "rad",
+            &v.max_contact_spin,
+        ),
+        (
+            "contact off its surface",
+            v.max_off_surface.value,
+            "m",
+            &v.max_off_surface,
+        ),
+        (
             "capsule self-overlap (info)",
             v.max_capsule_self_overlap.value.max(0.0),
             "m",

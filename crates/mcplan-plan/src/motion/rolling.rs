@@ -51,6 +51,24 @@ impl MotionPlanner<'_> {
                         radius: cp.radius,
                         normal: c.surface.normal(),
                     }));
+                    // Nor does it spin about the normal: a knee is a shank lying along the
+                    // box, whose line contact turns only by sliding its length over it (the
+                    // plan turned the left one 1 rad about its knee while the right leg swung
+                    // up, and the simulated knee ended 8 cm from its planned place). A link
+                    // with two supports on the surface (a forearm on its elbow and hand) has
+                    // its spin fixed by them already; a third row would over-determine it.
+                    let body = model.frame(cp.frame).body;
+                    let alone = !posture
+                        .supports
+                        .iter()
+                        .any(|o| o.contact != c.contact && model.frame(robot.contact(o.contact).frame).body == body);
+                    if alone && s.hold_spin {
+                        tasks.push(Task::hard(TaskKind::FrameOrientation {
+                            frame: cp.frame,
+                            target: x.rotation,
+                            axes: Axes([false, false, true]),
+                        }));
+                    }
                     let point = touch_point(robot, &kin, c.contact, &c.surface);
                     rolled.push(HeldContact { point, ..c.clone() });
                     any_rolling = true;
