@@ -109,9 +109,10 @@ pub struct MotionSettings {
     /// With `rolling_supports`, a point support alone on its link (a knee) does not turn
     /// about the surface's normal either: a knee is the shank lying along the box, a line
     /// contact that turns only by sliding its length over it. Off by default, measured in
-    /// rapier (the plan turns the left knee 1 rad while the right leg swings up; held, the
-    /// last knee lands, 0.2–0.6 s lost instead of 1.8 s, but the forearm rocking at the
-    /// second foot's lift grows: 30 s lost at 0.275 m, and the climb at 0.31 m falls).
+    /// rapier: the plan turns the left knee 1 rad while the right leg swings up; held, the
+    /// last knee lands (0.3 s lost instead of 1.8 s), but the forearms rock more at the
+    /// second foot's lift: 2.7 / 3.4 / 41 s lost in all at 0.25 / 0.275 / 0.31 m, against
+    /// 1.9 / 1.3 / 3.6 s (without `break_margin` the climb at 0.31 m falls).
     pub hold_spin: bool,
     /// Timing of the trajectory (v_max = 0.05 rad/s).
     pub trajectory: TrajectorySettings,
