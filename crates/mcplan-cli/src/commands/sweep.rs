@@ -220,7 +220,7 @@ fn execute(
                 row.success = r.success;
                 row.fell = r.fell.as_ref().map(|f| f.time);
                 row.contact_losses = r.contact_losses.len();
-                row.lost = r.contact_losses.iter().map(|l| l.end - l.start).sum();
+                row.lost = time_lost(&r.contact_losses);
                 row.unplanned = r.unplanned_contacts.len();
                 row.real_time_factor = r.real_time_factor;
                 row.note = r.outcome;
@@ -280,4 +280,28 @@ fn table(rows: &[Row]) -> String {
         );
     }
     t
+}
+
+/// Total time planned supports were absent (s). A fold from +0: an empty `f64` sum is −0,
+/// which the table and the CSV would print as "-0.0".
+fn time_lost(losses: &[mcplan_sim::ContactLoss]) -> f64 {
+    losses.iter().fold(0.0, |a, l| a + (l.end - l.start))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::time_lost;
+
+    #[test]
+    fn no_loss_is_zero_time_lost_and_prints_without_a_sign() {
+        assert_eq!(format!("{:.1}", time_lost(&[])), "0.0");
+        let loss = |start: f64, end: f64| mcplan_sim::ContactLoss {
+            contact: "LHand".into(),
+            surface: "box.top".into(),
+            planned: [0.0, 10.0],
+            start,
+            end,
+        };
+        assert!((time_lost(&[loss(1.0, 1.5), loss(2.0, 4.25)]) - 2.75).abs() < 1e-12);
+    }
 }
