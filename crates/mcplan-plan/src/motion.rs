@@ -414,9 +414,9 @@ impl<'a> MotionPlanner<'a> {
             let mut done = None;
             let (started, solves_before) = (std::time::Instant::now(), self.ik_solves);
             for (_, group) in &scored {
-                // With the CoM raised to `break_margin` the arc keeps more margin too, which
-                // can leave no collision-free arc (the right leg at 0.31 m): planned again
-                // raised halfway, then not at all.
+                // From a posture with its CoM raised to `break_margin` the arc may not hold
+                // its supports (the right leg at 0.31 m): planned again raised halfway to
+                // `centring_margin`, then not at all.
                 let s = self.settings;
                 let mut result = self.plan_move(&q, &current, group, state, q_target, s.break_margin);
                 for lower in [0.5 * (s.break_margin + s.centring_margin), 0.0] {
