@@ -550,10 +550,15 @@ impl<'a> MotionPlanner<'a> {
         let mut pelvis = base_xy(model, &q);
         let touching_all = contact_bodies(model, robot, current);
         let mut com = self.com(&q)?;
-        for _ in 0..s.pelvis_iterations.max(1) {
+        // The weight shift's tasks: the contacts held, the pelvis towards `pelvis`, the posture.
+        let shift_tasks = |pelvis: Vector2<f64>| {
             let mut tasks: Vec<Task> = current.iter().map(|c| c.task(robot)).collect();
             tasks.push(pelvis_task(pelvis, s.pelvis_weight));
             tasks.push(posture_task(model, q_start, s.posture_weight));
+            tasks
+        };
+        for _ in 0..s.pelvis_iterations.max(1) {
+            let tasks = shift_tasks(pelvis);
             let problem = self.problem(tasks, Some(com_polygon.clone()), &touching_all, s.free_clearance, &q);
             let result = self.solve(&problem, &q)?;
             if !held(&result.residuals[..current.len()], s.hold_tolerance) {
@@ -598,9 +603,7 @@ impl<'a> MotionPlanner<'a> {
         // sideways shift that the pull towards the ellipse's centre never asks for.
         let reached = polygon.signed_margin(&com);
         if reached < s.centring_margin && raise_to > s.centring_margin {
-            let mut tasks: Vec<Task> = current.iter().map(|c| c.task(robot)).collect();
-            tasks.push(pelvis_task(pelvis, s.pelvis_weight));
-            tasks.push(posture_task(model, q_start, s.posture_weight));
+            let tasks = shift_tasks(pelvis);
             'raise: for margin in [raise_to, 0.5 * (raise_to + reached)] {
                 let Some(raised) = com_constraint(&polygon, margin) else {
                     continue;

@@ -45,7 +45,7 @@ fn bad_values_are_named_and_refused_by_the_stages() {
     type Spoil = fn(&mut PlanSettings);
     // Each case: the path its error must name (the key as a file spells it), and what it must
     // say the value should be.
-    let cases: [(&str, &str, Spoil); 16] = [
+    let cases: [(&str, &str, Spoil); 18] = [
         ("keyframes.learning_rate", "positive", |s| {
             s.keyframes.learning_rate = 0.0
         }),
@@ -76,6 +76,7 @@ fn bad_values_are_named_and_refused_by_the_stages() {
         ("motion.centring_margin", "non-negative", |s| {
             s.motion.centring_margin = -0.01
         }),
+        ("motion.break_margin", "non-negative", |s| s.motion.break_margin = -0.02),
         ("motion.free_clearance", "non-negative", |s| {
             s.motion.free_clearance = -1e-3
         }),
@@ -90,6 +91,9 @@ fn bad_values_are_named_and_refused_by_the_stages() {
         }),
         ("validation.max_contact_slip", "non-negative", |s| {
             s.validation.max_contact_slip = -0.1
+        }),
+        ("validation.off_surface", "non-negative", |s| {
+            s.validation.off_surface = f64::NAN
         }),
         ("validation.rate_hz", "at most 10000", |s| s.validation.rate_hz = 1e9),
     ];

@@ -58,11 +58,13 @@ impl MotionPlanner<'_> {
                     // with two supports on the surface (a forearm on its elbow and hand) has
                     // its spin fixed by them already; a third row would over-determine it.
                     let body = model.frame(cp.frame).body;
-                    let alone = !posture
-                        .supports
-                        .iter()
-                        .any(|o| o.contact != c.contact && model.frame(robot.contact(o.contact).frame).body == body);
-                    if alone && s.hold_spin {
+                    let alone = || {
+                        !posture
+                            .supports
+                            .iter()
+                            .any(|o| o.contact != c.contact && model.frame(robot.contact(o.contact).frame).body == body)
+                    };
+                    if s.hold_spin && alone() {
                         tasks.push(Task::hard(TaskKind::FrameOrientation {
                             frame: cp.frame,
                             target: x.rotation,
