@@ -127,6 +127,12 @@ fn missing_or_malformed_plan_folders_are_one_line_errors() {
             "{\"contact_seeking_speed\": -0.01}",
             &["contact_seeking_speed"],
         ),
+        (
+            "bad_holding.json",
+            "{\"load_holding_gain\": -1e-3}",
+            &["load_holding_gain"],
+        ),
+        ("infinite_holding.json", "{\"load_holding_gain\": 1e999}", &["settings"]),
     ] {
         let bad = s.write(file, text);
         let line = s

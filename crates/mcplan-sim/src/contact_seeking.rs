@@ -21,10 +21,30 @@
 //! and integrates it into offsets of the joint references. Offsets stay while every support
 //! touches; those of joints no planned support uses fade over
 //! [`RELEASE_TIME`](crate::com_feedback::RELEASE_TIME).
+//!
+//! **Load holding.** Seeking acts once a support has lifted; a rocking robot lifts a forearm
+//! within a tenth of a second of unloading it, and the support is lost before the seeking
+//! brings it back. So a touching point support (hand, elbow, knee) whose normal force falls
+//! below half of what it carried over the last seconds ([`LOAD_TIME`]) is pressed in already,
+//! at `gain × (½ F_recent − F)` up to [`MAX_PRESS_SPEED`]. The press acts on unloading only,
+//! never lifts a support, and leaves a planned, slow transfer of weight alone (a support
+//! unloaded over the seconds of a weight shift keeps above half its recent load). Its offsets
+//! are its own and fade over [`PRESS_RELEASE`]: kept for good, presses that each unload the
+//! other supports a little drift the load off one of them for good (at 0.275 m the right hand
+//! carried 0 N for 10 s and lifted before the knee landed). Soles are held, not pressed: their
+//! three position rows would tilt them.
+//!
+//! Measured on the thesis climb (rapier, 1 cm/s seeking, gain 1e-3 m/(N·s)): supports lost
+//! 1.0 / 0.7 / 1.0 s at 0.25 / 0.275 / 0.31 m against 1.9 / 1.3 / 3.6 s without; the right hand
+//! no longer lifts when the left knee does, and the last knee lands at 0.31 m. With the press
+//! fading over 1 s the forearm rocks again (1.4 / 0.8 / 3.0 s); never fading, 1.3 / 0.9 / 2.2 s
+//! but 61 s lost with the robot started 5 cm nearer the box. Pressing below 70 % of the recent
+//! load (7.5 s at 0.275 m) and a two-sided loop towards the minimum-norm shares of the weight
+//! (88 s; the 0.31 m climb falls) were worse.
 
 use mcplan_model::math::Vec3;
 use mcplan_model::{FrameId, Kinematics};
-use nalgebra::{DMatrix, DVector, Matrix6xX};
+use nalgebra::{DMatrix, Matrix6xX};
 
 use crate::com_feedback::RELEASE_TIME;
 
@@ -43,6 +63,20 @@ pub const PRESS_TIME: f64 = 0.1;
 /// step has none yet.
 pub const LIFT_TIME: f64 = 0.01;
 
+/// Time constant of the low-pass on a support's measured normal force (s): the engine's
+/// contact impulses jitter from step to step.
+pub const FORCE_TIME: f64 = 0.02;
+
+/// Time constant of a support's recent load, the force load holding keeps half of (s).
+pub const LOAD_TIME: f64 = 2.0;
+
+/// Time over which load holding's offsets fade once the press stops (s): a press answers a
+/// rocking robot, and kept for good it would drift the posture and use up the seeking's room.
+pub const PRESS_RELEASE: f64 = 5.0;
+
+/// Fastest press of an unloading support (m/s).
+pub const MAX_PRESS_SPEED: f64 = 0.03;
+
 /// A support's touch history.
 #[derive(Clone, Copy, Debug, Default)]
 struct Debounce {
@@ -52,6 +86,10 @@ struct Debounce {
     apart: f64,
     /// Being moved in.
     seeking: bool,
+    /// Its normal force, low-passed over [`FORCE_TIME`] (N).
+    force: f64,
+    /// Its recent load, low-passed over [`LOAD_TIME`] (N).
+    load: f64,
 }
 
 /// A planned support as the loop sees it.
@@ -63,29 +101,43 @@ pub struct SeekSupport {
     pub normal: Vec3,
     /// Whether the engine reports the contact touching.
     pub touching: bool,
+    /// The normal force the engine reports on it after the last step (N).
+    pub force: f64,
+    /// A point support (hand, elbow, knee), which load holding presses in; a sole is held.
+    pub point: bool,
 }
 
 /// State and buffers of the loop.
 #[derive(Clone, Debug)]
 pub struct ContactSeeking {
     speed: f64,
+    holding_gain: f64,
+    /// The seeking's offsets.
+    seek: Vec<f64>,
+    /// Load holding's own offsets, which fade over [`PRESS_RELEASE`] once the press stops.
+    press: Vec<f64>,
+    /// Their sum, the loop's output.
     offset: Vec<f64>,
     /// Joints some planned support reaches through this tick.
     planned: Vec<bool>,
     joints: Vec<usize>,
     /// Per planned support frame: its touch history.
     state: Vec<(FrameId, Debounce)>,
-    /// This tick, per support: whether it is moved in.
-    moving: Vec<bool>,
+    /// This tick, per support: the speeds it is sought and pressed in at (m/s; 0 stays).
+    moving: Vec<[f64; 2]>,
     jac6: Matrix6xX<f64>,
 }
 
 impl ContactSeeking {
-    /// A loop moving lifted supports at `speed` (m/s, > 0) for a model with `nv` velocities
-    /// and `nj` joints.
-    pub fn new(speed: f64, nv: usize, nj: usize) -> Self {
+    /// A loop moving lifted supports at `speed` (m/s, > 0) and pressing unloading point
+    /// supports in at `holding_gain` (m/(N·s), 0: no load holding), for a model with `nv`
+    /// velocities and `nj` joints.
+    pub fn new(speed: f64, holding_gain: f64, nv: usize, nj: usize) -> Self {
         Self {
             speed,
+            holding_gain,
+            seek: vec![0.0; nj],
+            press: vec![0.0; nj],
             offset: vec![0.0; nj],
             planned: vec![false; nj],
             joints: Vec::with_capacity(nj),
@@ -103,6 +155,13 @@ impl ContactSeeking {
     /// One tick over `dt` seconds: the planned `supports` at the state of `kin`, `passive`
     /// joints (released ankles) left out.
     pub fn update(&mut self, kin: &Kinematics<'_>, supports: &[SeekSupport], passive: &[bool], dt: f64) {
+        self.track(kin, supports, passive, dt);
+        for ((o, s), p) in self.offset.iter_mut().zip(&self.seek).zip(&self.press) {
+            *o = s + p;
+        }
+    }
+
+    fn track(&mut self, kin: &Kinematics<'_>, supports: &[SeekSupport], passive: &[bool], dt: f64) {
         let model = kin.model();
         let base_nv = model.base_nv();
         self.planned.fill(false);
@@ -112,11 +171,13 @@ impl ContactSeeking {
             }
         }
         let fade = (dt / RELEASE_TIME).min(1.0);
-        for (o, &on) in self.offset.iter_mut().zip(&self.planned) {
+        for (o, &on) in self.seek.iter_mut().zip(&self.planned) {
             if !on {
                 *o -= *o * fade;
             }
         }
+        let leak = (dt / PRESS_RELEASE).min(1.0);
+        self.press.iter_mut().for_each(|p| *p -= *p * leak);
         // A support that leaves the plan forgets its history (a later landing starts afresh).
         self.state.retain(|(f, _)| supports.iter().any(|s| s.frame == *f));
         self.moving.clear();
@@ -129,6 +190,8 @@ impl ContactSeeking {
                 }
             };
             let d = &mut self.state[k].1;
+            d.force += (s.force - d.force) * (dt / FORCE_TIME).min(1.0);
+            d.load += (s.force - d.load) * (dt / LOAD_TIME).min(1.0);
             if s.touching {
                 d.apart = 0.0;
                 d.touched += dt;
@@ -142,9 +205,14 @@ impl ContactSeeking {
                     d.seeking = true;
                 }
             }
-            self.moving.push(d.seeking);
+            let press = if s.point && s.touching && !d.seeking {
+                (self.holding_gain * (0.5 * d.load - d.force)).clamp(0.0, MAX_PRESS_SPEED)
+            } else {
+                0.0
+            };
+            self.moving.push([if d.seeking { self.speed } else { 0.0 }, press]);
         }
-        if !self.moving.iter().any(|&m| m) {
+        if self.moving.iter().all(|&m| m == [0.0, 0.0]) {
             return;
         }
         // One least squares over the supports' joints: the lifted supports move along −n by
@@ -157,9 +225,8 @@ impl ContactSeeking {
         if cols == 0 {
             return;
         }
-        let step = self.speed * dt;
         let mut a = DMatrix::<f64>::zeros(rows, cols);
-        let mut b = DVector::<f64>::zeros(rows);
+        let mut b = DMatrix::<f64>::zeros(rows, 2);
         for (i, s) in supports.iter().enumerate() {
             kin.frame_jacobian_into(s.frame, &mut self.jac6);
             for (c, &j) in self.joints.iter().enumerate() {
@@ -167,9 +234,9 @@ impl ContactSeeking {
                     a[(3 * i + k, c)] = self.jac6[(k, base_nv + j)];
                 }
             }
-            if self.moving[i] {
+            for (m, speed) in self.moving[i].iter().enumerate() {
                 for k in 0..3 {
-                    b[3 * i + k] = -step * s.normal[k];
+                    b[(3 * i + k, m)] = -speed * dt * s.normal[k];
                 }
             }
         }
@@ -181,7 +248,8 @@ impl ContactSeeking {
         let d = a.transpose() * chol.solve(&b);
         if d.iter().all(|x| x.is_finite()) {
             for (c, &j) in self.joints.iter().enumerate() {
-                self.offset[j] = (self.offset[j] + d[c]).clamp(-MAX_OFFSET, MAX_OFFSET);
+                self.seek[j] = (self.seek[j] + d[(c, 0)]).clamp(-MAX_OFFSET, MAX_OFFSET);
+                self.press[j] = (self.press[j] + d[(c, 1)]).clamp(-MAX_OFFSET, MAX_OFFSET);
             }
         }
     }

@@ -46,6 +46,8 @@ pub struct ControllerLaws {
     com_feedback_time: f64,
     /// Speed of the contact seeking (m/s; 0: off).
     contact_seeking_speed: f64,
+    /// Gain of its load holding (m/(N·s); 0: off).
+    load_holding_gain: f64,
     /// Per body: its sole (a surface contact's frame and polygon) and the most distal
     /// self-positioning joint above it (the ankle), if it has both.
     soles: Vec<Option<Sole>>,
@@ -131,6 +133,7 @@ impl ControllerLaws {
             gravity: settings.gravity_compensation,
             com_feedback_time: settings.com_feedback_time,
             contact_seeking_speed: settings.contact_seeking_speed,
+            load_holding_gain: settings.load_holding_gain,
             soles,
         })
     }
@@ -197,8 +200,14 @@ impl Controller {
     pub fn new(model: &Model, laws: ControllerLaws) -> Self {
         let com_feedback = (laws.com_feedback_time > 0.0)
             .then(|| ComFeedback::new(laws.com_feedback_time, model.nv(), model.joints.len()));
-        let contact_seeking = (laws.contact_seeking_speed > 0.0)
-            .then(|| ContactSeeking::new(laws.contact_seeking_speed, model.nv(), model.joints.len()));
+        let contact_seeking = (laws.contact_seeking_speed > 0.0).then(|| {
+            ContactSeeking::new(
+                laws.contact_seeking_speed,
+                laws.load_holding_gain,
+                model.nv(),
+                model.joints.len(),
+            )
+        });
         Self {
             contact_seeking,
             offsets: vec![0.0; model.joints.len()],

@@ -263,11 +263,20 @@ fn run(
             for (k, phases) in supports.iter().enumerate() {
                 if supported_at(phases, tr, motion.duration) {
                     // Named contacts past the contact points are links.
-                    let touching = named.iter().any(|&(c, _)| sole.get(c) == Some(&k));
+                    let mut touching = false;
+                    let mut force = 0.0;
+                    for (&(c, _), e) in named.iter().zip(&contacts) {
+                        if sole.get(c) == Some(&k) {
+                            touching = true;
+                            force += e.normal_force;
+                        }
+                    }
                     seeking.push(SeekSupport {
                         frame: robot.contacts[k].frame,
                         normal: Vec3::z(),
                         touching,
+                        force,
+                        point: robot.contacts[k].kind == mcplan_robot::ContactKind::Point,
                     });
                 }
             }

@@ -217,6 +217,13 @@ pub struct SimulationSettings {
     /// 4.1 / 5.9 / 12.3 s at 0.25 / 0.275 / 0.31 m (every climb still ends on the box). Not
     /// together with `com_feedback_time`: the two loops fight, and the climb falls.
     pub contact_seeking_speed: f64,
+    /// Gain (m/(N·s)) of the contact seeking's load holding
+    /// ([`crate::contact_seeking`]): a touching hand, elbow or knee whose force falls below
+    /// half its recent load is pressed in at this gain times the shortfall, before it lifts;
+    /// 0 turns it off, and it acts only with the seeking on. On by default at 1e-3: on the
+    /// thesis climb the supports are lost for 1.0 / 0.7 / 1.0 s against 1.9 / 1.3 / 3.6 s
+    /// without, at 0.25 / 0.275 / 0.31 m.
+    pub load_holding_gain: f64,
 }
 
 impl Default for SimulationSettings {
@@ -241,6 +248,7 @@ impl Default for SimulationSettings {
             pushes: Vec::new(),
             com_feedback_time: 0.0,
             contact_seeking_speed: 0.01,
+            load_holding_gain: 1e-3,
         }
     }
 }
@@ -282,6 +290,7 @@ impl SimulationSettings {
             ("gains.integral_limit", g.integral_limit),
             ("com_feedback_time", self.com_feedback_time),
             ("contact_seeking_speed", self.contact_seeking_speed),
+            ("load_holding_gain", self.load_holding_gain),
         ];
         for (what, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {

@@ -1,4 +1,5 @@
-//! Contact seeking: a planned support that hovers above its surface is brought down onto it.
+//! Contact seeking: a planned support that hovers above its surface is brought down onto it,
+//! and load holding presses an unloading one in.
 //!
 //! COMAN stands in its home posture with a small box under its left hand, the hand ball 1 cm
 //! above the box top, and the plan has the hand on the box throughout. The joint controllers
@@ -16,6 +17,19 @@ use mcplan_trajectory::SupportInterval;
 const GAP: f64 = 0.01;
 
 fn hovering_hand(speed: f64) -> SimulationReport {
+    let settings = SimulationSettings {
+        contact_seeking_speed: speed,
+        settle_time: 0.0,
+        ..Default::default()
+    };
+    let r = hand_over_box(GAP, &settings);
+    eprintln!("seeking at {speed} m/s:\n{}", r.summary());
+    r
+}
+
+/// COMAN at home for 4 s with its left hand planned on a box whose top is `gap` below the
+/// hand ball (negative: the ball presses into it).
+fn hand_over_box(gap: f64, settings: &SimulationSettings) -> SimulationReport {
     let robot = mcplan_robot::builtin("coman").unwrap();
     let mut motion = common::hold_home(&robot, 4.0);
     let q = common::on_ground(&robot, &robot.home);
@@ -26,7 +40,7 @@ fn hovering_hand(speed: f64) -> SimulationReport {
         .world_from_frame(hand.frame)
         .translation
         .vector;
-    let top = p.z - hand.radius - GAP;
+    let top = p.z - hand.radius - gap;
     let scene = Scene::from_toml(&format!(
         "[ground]\nheight = 0.0\nfriction = 0.8\n\
          [[obstacle]]\nname = \"box\"\ncenter = [{}, {}, {}]\nsize = [0.1, 0.1, {top}]\nyaw = 0.0\nfriction = 0.8\n\
@@ -43,14 +57,7 @@ fn hovering_hand(speed: f64) -> SimulationReport {
         end: motion.duration,
         position: [p.x, p.y, top],
     });
-    let settings = SimulationSettings {
-        contact_seeking_speed: speed,
-        settle_time: 0.0,
-        ..Default::default()
-    };
-    let r = simulate(&robot, &scene, &motion, &settings).unwrap();
-    eprintln!("seeking at {speed} m/s:\n{}", r.summary());
-    r
+    simulate(&robot, &scene, &motion, settings).unwrap()
 }
 
 fn hand_on_box(r: &SimulationReport) -> Vec<[f64; 2]> {
@@ -79,4 +86,95 @@ fn a_hovering_hand_stays_up_without_seeking_and_comes_down_with_it() {
     assert!(on[0][1] > with.simulated_time - 0.01, "{on:?}");
     let losses: Vec<_> = with.contact_losses.iter().filter(|l| l.contact != "LHand").collect();
     assert!(losses.is_empty(), "{losses:?}");
+}
+
+/// Load holding, on the kinematics alone: a touching hand whose force drops to an eighth of
+/// what it carried is pressed down at `gain × (½ F_recent − F)` (capped), while the other hand
+/// and the soles stay where they are; a steady or rising force presses nothing.
+#[test]
+fn load_holding_presses_an_unloading_hand_in_and_holds_the_rest() {
+    use mcplan_sim::contact_seeking::{ContactSeeking, LOAD_TIME, MAX_PRESS_SPEED, SeekSupport};
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let model = &robot.model;
+    // Elbows bent, as on the box (a hanging, straight arm is near singular along itself).
+    let mut bent = robot.home.clone();
+    for elbow in ["LElbj", "RElbj"] {
+        bent[model.q_index(model.joint_id(elbow).unwrap())] = -1.2;
+    }
+    let q0 = common::on_ground(&robot, &bent);
+    let frame = |name: &str| robot.contact(robot.contact_id(name).unwrap()).frame;
+    let gain = 1e-3;
+    let dt = 1e-3;
+    let mut seeking = ContactSeeking::new(0.01, gain, model.nv(), model.joints.len());
+    let mut without = ContactSeeking::new(0.01, 0.0, model.nv(), model.joints.len());
+    let passive = vec![false; model.joints.len()];
+    let mut data = Data::new(model);
+    let supports = |hand_force: f64| {
+        [
+            ("LHand", hand_force, true),
+            ("RHand", 40.0, true),
+            ("LFoot", 100.0, false),
+            ("RFoot", 100.0, false),
+        ]
+        .map(|(name, force, point)| SeekSupport {
+            frame: frame(name),
+            normal: nalgebra::Vector3::z(),
+            touching: true,
+            force,
+            point,
+        })
+    };
+    let with_offsets = |offset: &[f64]| {
+        let mut q = q0.clone();
+        for (j, o) in offset.iter().enumerate() {
+            q[model.base_nq() + j] += o;
+        }
+        q
+    };
+    let positions = |data: &mut Data, q: &nalgebra::DVector<f64>| {
+        let kin = forward_kinematics(model, data, q).unwrap();
+        ["LHand", "RHand", "LFoot", "RFoot"].map(|n| kin.world_from_frame(frame(n)).translation.vector)
+    };
+    // Steady at 50 N, rising to 80 N over 3 s, steady again until the loop's low-passes have
+    // settled: nothing is pressed.
+    let settle = (10.0 * LOAD_TIME / dt) as usize;
+    for k in 0..(6000 + settle) {
+        let force = 50.0 + 30.0 * ((k as f64 - 3000.0) / 3000.0).clamp(0.0, 1.0);
+        let kin = forward_kinematics(model, &mut data, &q0).unwrap();
+        seeking.update(&kin, &supports(force), &passive, dt);
+        without.update(&kin, &supports(force), &passive, dt);
+    }
+    assert!(seeking.offset().iter().all(|o| *o == 0.0), "{:?}", seeking.offset());
+    // The hand's force drops to 10 N: pressed in.
+    let before = positions(&mut data, &q0);
+    let ticks = 100;
+    let mut expected = 0.0;
+    let (mut fast, mut load) = (80.0, 80.0);
+    for _ in 0..ticks {
+        let q = with_offsets(seeking.offset());
+        let kin = forward_kinematics(model, &mut data, &q).unwrap();
+        seeking.update(&kin, &supports(10.0), &passive, dt);
+        without.update(&kin, &supports(10.0), &passive, dt);
+        fast += (10.0 - fast) * dt / mcplan_sim::contact_seeking::FORCE_TIME;
+        load += (10.0 - load) * dt / LOAD_TIME;
+        expected += (gain * (0.5 * load - fast)).clamp(0.0, MAX_PRESS_SPEED) * dt;
+    }
+    assert!(
+        without.offset().iter().all(|o| *o == 0.0),
+        "no load holding: {:?}",
+        without.offset()
+    );
+    let after = positions(&mut data, &with_offsets(seeking.offset()));
+    let down = before[0].z - after[0].z;
+    assert!(expected > 5e-4, "expected press {expected}");
+    assert!(
+        down > 0.9 * expected && down < 1.01 * expected,
+        "pressed {down} m, asked {expected} m"
+    );
+    let slid = (after[0].xy() - before[0].xy()).norm();
+    assert!(slid < 0.02 * down, "the hand slid {slid} m");
+    for k in 1..4 {
+        let moved = (after[k] - before[k]).norm();
+        assert!(moved < 0.02 * down, "support {k} moved {moved} m");
+    }
 }
