@@ -25,22 +25,25 @@
 //! **Load holding.** Seeking acts once a support has lifted; a rocking robot lifts a forearm
 //! within a tenth of a second of unloading it, and the support is lost before the seeking
 //! brings it back. So a touching point support (hand, elbow, knee) whose normal force falls
-//! below half of what it carried over the last seconds ([`LOAD_TIME`]) is pressed in already,
-//! at `gain × (½ F_recent − F)` up to [`MAX_PRESS_SPEED`]. The press acts on unloading only,
-//! never lifts a support, and leaves a planned, slow transfer of weight alone (a support
-//! unloaded over the seconds of a weight shift keeps above half its recent load). Its offsets
+//! below half of what it carried over the last seconds ([`LOAD_TIME`]), or below a small
+//! [`PRELOAD`], is pressed in already, at `gain × (max(½ F_recent, F_pre) − F)` up to
+//! [`MAX_PRESS_SPEED`]. The press never lifts a support, and leaves a planned, slow transfer
+//! of weight alone (a support unloaded over the seconds of a weight shift keeps above half its
+//! recent load). Its offsets
 //! are its own and fade over [`PRESS_RELEASE`]: kept for good, presses that each unload the
 //! other supports a little drift the load off one of them for good (at 0.275 m the right hand
 //! carried 0 N for 10 s and lifted before the knee landed). Soles are held, not pressed: their
 //! three position rows would tilt them.
 //!
 //! Measured on the thesis climb (rapier, 1 cm/s seeking, gain 1e-3 m/(N·s)): supports lost
-//! 1.0 / 0.7 / 1.0 s at 0.25 / 0.275 / 0.31 m against 1.9 / 1.3 / 3.6 s without; the right hand
-//! no longer lifts when the left knee does, and the last knee lands at 0.31 m. With the press
-//! fading over 1 s the forearm rocks again (1.4 / 0.8 / 3.0 s); never fading, 1.3 / 0.9 / 2.2 s
-//! but 61 s lost with the robot started 5 cm nearer the box. Pressing below 70 % of the recent
-//! load (7.5 s at 0.275 m) and a two-sided loop towards the minimum-norm shares of the weight
-//! (88 s; the 0.31 m climb falls) were worse.
+//! 0.2 / 0 / 2.8 s at 0.25 / 0.275 / 0.31 m against 1.9 / 1.3 / 3.6 s without; the right hand
+//! no longer lifts when the left knee does. Over the twelve cases of `mcplan sweep` that end
+//! on the box, 41 s lost against 47 s without. Without the preload, 1.0 / 0.7 / 1.0 s but 69 s
+//! over the sweep. With the press fading over 1 s the forearm rocks again (1.4 / 0.8 / 3.0 s);
+//! over 10 s, 3.4 / 0.7 / 12.9 s; never fading, 1.3 / 0.9 / 2.2 s but 61 s lost with the robot
+//! started 5 cm nearer the box. Pressing below 70 % of the recent load (7.5 s at 0.275 m) and
+//! a two-sided loop towards the minimum-norm shares of the weight (88 s; the 0.31 m climb
+//! falls) were worse.
 
 use mcplan_model::math::Vec3;
 use mcplan_model::{FrameId, Kinematics};
@@ -73,6 +76,13 @@ pub const LOAD_TIME: f64 = 2.0;
 /// Time over which load holding's offsets fade once the press stops (s): a press answers a
 /// rocking robot, and kept for good it would drift the posture and use up the seeking's room.
 pub const PRESS_RELEASE: f64 = 5.0;
+
+/// Least force load holding keeps on a touching point support (N): a hand or elbow that
+/// carries nothing (the upper arm's capsule beside it carrying the load) has no recent load to
+/// hold, and lifts at the first rock. At 5 N the thesis climb loses 0.2 / 0 / 2.8 s at
+/// 0.25 / 0.275 / 0.31 m (1.0 / 0.7 / 1.0 s without, 0.7 / 0 / 4.6 s at 3 N, 0.9 / 2.1 / 19.3 s
+/// at 10 N).
+pub const PRELOAD: f64 = 5.0;
 
 /// Fastest press of an unloading support (m/s).
 pub const MAX_PRESS_SPEED: f64 = 0.03;
@@ -185,7 +195,14 @@ impl ContactSeeking {
             let k = match self.state.iter().position(|(f, _)| *f == s.frame) {
                 Some(k) => k,
                 None => {
-                    self.state.push((s.frame, Debounce::default()));
+                    // The low-passes start at the first reading, so a support planned while
+                    // it already carries its load is not pressed for it.
+                    let first = Debounce {
+                        force: s.force,
+                        load: s.force,
+                        ..Debounce::default()
+                    };
+                    self.state.push((s.frame, first));
                     self.state.len() - 1
                 }
             };
@@ -206,7 +223,7 @@ impl ContactSeeking {
                 }
             }
             let press = if s.point && s.touching && !d.seeking {
-                (self.holding_gain * (0.5 * d.load - d.force)).clamp(0.0, MAX_PRESS_SPEED)
+                (self.holding_gain * ((0.5 * d.load).max(PRELOAD) - d.force)).clamp(0.0, MAX_PRESS_SPEED)
             } else {
                 0.0
             };

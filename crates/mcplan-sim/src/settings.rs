@@ -219,10 +219,10 @@ pub struct SimulationSettings {
     pub contact_seeking_speed: f64,
     /// Gain (m/(N·s)) of the contact seeking's load holding
     /// ([`crate::contact_seeking`]): a touching hand, elbow or knee whose force falls below
-    /// half its recent load is pressed in at this gain times the shortfall, before it lifts;
-    /// 0 turns it off, and it acts only with the seeking on. On by default at 1e-3: on the
-    /// thesis climb the supports are lost for 1.0 / 0.7 / 1.0 s against 1.9 / 1.3 / 3.6 s
-    /// without, at 0.25 / 0.275 / 0.31 m.
+    /// half its recent load (or below 5 N) is pressed in at this gain times the shortfall,
+    /// before it lifts; 0 turns it off, and it acts only with the seeking on. On by default
+    /// at 1e-3: on the thesis climb the supports are lost for 0.2 / 0 / 2.8 s against
+    /// 1.9 / 1.3 / 3.6 s without, at 0.25 / 0.275 / 0.31 m.
     pub load_holding_gain: f64,
 }
 

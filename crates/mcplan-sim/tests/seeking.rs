@@ -89,11 +89,11 @@ fn a_hovering_hand_stays_up_without_seeking_and_comes_down_with_it() {
 }
 
 /// Load holding, on the kinematics alone: a touching hand whose force drops to an eighth of
-/// what it carried is pressed down at `gain × (½ F_recent − F)` (capped), while the other hand
+/// what it carried, or that carries nothing, is pressed down at `gain × (½ F_recent − F)` (capped), while the other hand
 /// and the soles stay where they are; a steady or rising force presses nothing.
 #[test]
 fn load_holding_presses_an_unloading_hand_in_and_holds_the_rest() {
-    use mcplan_sim::contact_seeking::{ContactSeeking, LOAD_TIME, MAX_PRESS_SPEED, SeekSupport};
+    use mcplan_sim::contact_seeking::{ContactSeeking, LOAD_TIME, MAX_PRESS_SPEED, PRELOAD, SeekSupport};
     let robot = mcplan_robot::builtin("coman").unwrap();
     let model = &robot.model;
     // Elbows bent, as on the box (a hanging, straight arm is near singular along itself).
@@ -157,12 +157,22 @@ fn load_holding_presses_an_unloading_hand_in_and_holds_the_rest() {
         without.update(&kin, &supports(10.0), &passive, dt);
         fast += (10.0 - fast) * dt / mcplan_sim::contact_seeking::FORCE_TIME;
         load += (10.0 - load) * dt / LOAD_TIME;
-        expected += (gain * (0.5 * load - fast)).clamp(0.0, MAX_PRESS_SPEED) * dt;
+        expected += (gain * ((0.5 * load).max(PRELOAD) - fast)).clamp(0.0, MAX_PRESS_SPEED) * dt;
     }
     assert!(
         without.offset().iter().all(|o| *o == 0.0),
         "no load holding: {:?}",
         without.offset()
+    );
+    // A hand touching with nothing on it is pressed towards the preload, at gain × 5 N.
+    let mut unloaded = ContactSeeking::new(0.01, gain, model.nv(), model.joints.len());
+    let kin = forward_kinematics(model, &mut data, &q0).unwrap();
+    unloaded.update(&kin, &supports(0.0), &passive, dt);
+    let pressed = before[0].z - positions(&mut data, &with_offsets(unloaded.offset()))[0].z;
+    let asked = gain * PRELOAD * dt;
+    assert!(
+        pressed > 0.9 * asked && pressed < 1.01 * asked,
+        "preload press {pressed} m, asked {asked} m"
     );
     let after = positions(&mut data, &with_offsets(seeking.offset()));
     let down = before[0].z - after[0].z;
