@@ -29,11 +29,10 @@
 //! [`PRELOAD`], is pressed in already, at `gain × (max(½ F_recent, F_pre) − F)` up to
 //! [`MAX_PRESS_SPEED`]. The press never lifts a support, and leaves a planned, slow transfer
 //! of weight alone (a support unloaded over the seconds of a weight shift keeps above half its
-//! recent load). Its offsets
-//! are its own and fade over [`PRESS_RELEASE`]: kept for good, presses that each unload the
-//! other supports a little drift the load off one of them for good (at 0.275 m the right hand
-//! carried 0 N for 10 s and lifted before the knee landed). Soles are held, not pressed: their
-//! three position rows would tilt them.
+//! recent load). Its offsets are its own and fade over [`PRESS_RELEASE`]: kept for good,
+//! presses that each unload the other supports a little drift the load off one of them for
+//! good (at 0.275 m the right hand carried 0 N for 10 s and lifted before the knee landed).
+//! Soles are held, not pressed: their three position rows would tilt them.
 //!
 //! Measured on the thesis climb (rapier, 1 cm/s seeking, gain 1e-3 m/(N·s)): supports lost
 //! 0.2 / 0 / 2.8 s at 0.25 / 0.275 / 0.31 m against 1.9 / 1.3 / 3.6 s without; the right hand
@@ -232,8 +231,8 @@ impl ContactSeeking {
         if self.moving.iter().all(|&m| m == [0.0, 0.0]) {
             return;
         }
-        // One least squares over the supports' joints: the lifted supports move along −n by
-        // `step`, the touching ones stay where they are (a forearm lifted at its elbow turns
+        // One least squares over the supports' joints, two right-hand sides (seeking, press):
+        // the moved supports go along −n at their speeds, the others stay where they are (a forearm lifted at its elbow turns
         // about its hand, which the joints of its own chain alone cannot do).
         self.joints.clear();
         self.joints
