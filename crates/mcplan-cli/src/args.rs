@@ -80,8 +80,8 @@ pub enum Command {
         json: bool,
     },
     /// Execute a plan folder's motion.json in the physics simulator with the thesis's
-    /// controllers; writes simulation.json, simulation.svg and simulation_trajectory.csv and
-    /// prints a summary.
+    /// controllers; writes simulation.json, simulation.svg, simulation_trajectory.csv and
+    /// simulation_forces.csv and prints a summary.
     Simulate {
         /// The plan folder (holds motion.json; its scene.toml, if any, is the scene).
         #[arg(long)]

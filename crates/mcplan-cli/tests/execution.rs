@@ -1,9 +1,9 @@
 //! `mcplan climb` end to end, simulation included, at the thesis's three box heights: the
 //! executed climb (rapier, the thesis controllers at 1 kHz) must end on the box, not fallen,
-//! with every planned support held through the hand and forearm phases and the later ones
-//! brought back when they lift. And `mcplan sweep` executing a plan on a box 5 cm higher than
-//! planned. (All the suite's long simulations are in this one binary: its two tests run at once,
-//! five simulations on two cores, where separate binaries would leave a core idle in turn.)
+//! with no planned support ever lost. And `mcplan sweep` executing a plan on a box 5 cm
+//! higher than planned. (All the suite's long simulations are in this one binary: its two
+//! tests run at once, five simulations on two cores, where separate binaries would leave a
+//! core idle in turn.)
 
 mod util;
 
@@ -18,11 +18,15 @@ fn check(scene_name: &str) {
         summary["simulation"]["real_time_factor"].as_f64().unwrap() > 0.0,
         "{summary}"
     );
-    for file in ["simulation.json", "simulation.svg", "simulation_trajectory.csv"] {
+    for file in [
+        "simulation.json",
+        "simulation.svg",
+        "simulation_trajectory.csv",
+        "simulation_forces.csv",
+    ] {
         assert!(out.join(file).exists(), "{scene_name}: no {file}");
     }
     let read = |file: &str| std::fs::read_to_string(out.join(file)).unwrap();
-    let motion = mcplan_trajectory::Motion::from_json(&read("motion.json")).unwrap();
     let r: mcplan_sim::SimulationReport = serde_json::from_str(&read("simulation.json")).unwrap();
     assert!(r.success, "{scene_name}: {}", r.outcome);
     assert!(r.fell.is_none(), "{scene_name}: {:?}", r.fell);
@@ -43,35 +47,21 @@ fn check(scene_name: &str) {
         moved < 0.01,
         "{scene_name}: the last row's base is {moved} m from the final one"
     );
-    // Every planned support holds up to the first knee's landing. (Later, lifting the second
-    // foot with the CoM 1.3-2 cm inside the support of forearms and knee, the robot rocks
-    // onto its right side and the left forearm lifts for moments at 0.25 and 0.31 m.)
-    let knee = motion
-        .contact_phases
-        .iter()
-        .filter(|p| p.contact.ends_with("Knee"))
-        .map(|p| p.start)
-        .fold(f64::INFINITY, f64::min);
-    let early: Vec<String> = r
+    // No contact loss at a supporting contact, and no landing the plan had to wait for:
+    // every planned support touches on time and stays down. What it takes: contact seeking
+    // (35-167 s lost without), its load holding (1.3-3.6 s without), the CoM raised before
+    // the second foot lifts, and the links that carry no contact colliding as their meshes
+    // (0.2-2.8 s lost as capsules, the upper arm's lying on the box beside the elbow).
+    let losses: Vec<String> = r
         .contact_losses
         .iter()
-        .filter(|l| l.start < knee)
         .map(|l| format!("{} on {} {:.2}-{:.2} s", l.contact, l.surface, l.start, l.end))
         .collect();
-    assert!(knee.is_finite() && knee > 100.0, "{scene_name}: first knee at {knee}");
+    assert!(losses.is_empty(), "{scene_name}: supports lost: {losses:?}");
     assert!(
-        early.is_empty(),
-        "{scene_name}: supports lost before {knee:.1} s: {early:?}"
-    );
-    // Contact seeking brings lifted supports back and its load holding keeps unloading ones
-    // down: 0-2.8 s lost in all, 1.3-3.6 s without the holding, 3.5-4.4 s without the CoM
-    // raised before the second foot lifts, 8-12 s with fixed supports, 35-167 s without
-    // seeking.
-    let lost: f64 = r.contact_losses.iter().map(|l| l.end - l.start).sum();
-    assert!(
-        lost < 3.5,
-        "{scene_name}: supports lost for {lost:.1} s: {:?}",
-        r.contact_losses
+        r.landing_waits.is_empty(),
+        "{scene_name}: late landings: {:?}",
+        r.landing_waits
     );
 }
 

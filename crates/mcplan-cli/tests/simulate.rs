@@ -133,6 +133,12 @@ fn missing_or_malformed_plan_folders_are_one_line_errors() {
             &["load_holding_gain"],
         ),
         ("infinite_holding.json", "{\"load_holding_gain\": 1e999}", &["settings"]),
+        ("bad_wait.json", "{\"landing_wait\": -1}", &["landing_wait"]),
+        (
+            "bad_geometry.json",
+            "{\"collision_geometry\": \"spheres\"}",
+            &["spheres", "capsules"],
+        ),
     ] {
         let bad = s.write(file, text);
         let line = s
@@ -221,6 +227,29 @@ fn a_plan_folder_is_simulated_and_its_results_written() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     assert!(worst < 0.01, "the joints left home by {worst} rad");
+
+    // The contact forces: one row per plotted time, a column per contact that carried any;
+    // standing still, the soles carry the robot's weight.
+    let csv = std::fs::read_to_string(s.path("results/simulation_forces.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "time");
+    assert!(header.contains(&"LFoot") && header.contains(&"RFoot"), "{header:?}");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), times.len());
+    let late: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[0] > 0.25)
+        .map(|r| r[1..].iter().sum())
+        .collect();
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    let weight = robot.model.mass() * 9.81;
+    assert!(
+        (mean - weight).abs() < 0.02 * weight,
+        "{mean} N carried, weight {weight} N"
+    );
 }
 
 #[test]

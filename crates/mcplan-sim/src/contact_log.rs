@@ -129,6 +129,11 @@ impl ContactNamer {
     pub(crate) fn contact_name(&self, k: usize) -> &str {
         &self.names[k]
     }
+
+    /// Every name [`Self::name`] can give: the contact points, then `link:<body>` per body.
+    pub(crate) fn names(&self) -> &[String] {
+        &self.names
+    }
 }
 
 /// Whether a support with planned intervals `phases` (`[start, end]`, s) holds at `t` of a

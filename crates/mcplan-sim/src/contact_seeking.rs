@@ -34,11 +34,13 @@
 //! good (at 0.275 m the right hand carried 0 N for 10 s and lifted before the knee landed).
 //! Soles are held, not pressed: their three position rows would tilt them.
 //!
-//! Measured on the thesis climb (rapier, 1 cm/s seeking, gain 1e-3 m/(N·s)): supports lost
-//! 0.2 / 0 / 2.8 s at 0.25 / 0.275 / 0.31 m against 1.9 / 1.3 / 3.6 s without; the right hand
-//! no longer lifts when the left knee does. Over the twelve cases of `mcplan sweep` that end
-//! on the box, 41 s lost against 47 s without. Without the preload, 1.0 / 0.7 / 1.0 s but 69 s
-//! over the sweep. With the press fading over 1 s the forearm rocks again (1.4 / 0.8 / 3.0 s);
+//! Measured on the thesis climb (rapier, 1 cm/s seeking, gain 1e-3 m/(N·s), the upper arms'
+//! capsules then on the box beside the elbows, before the simulator collided them as their
+//! meshes): supports lost 0.2 / 0 / 2.8 s at 0.25 / 0.275 / 0.31 m against 1.9 / 1.3 / 3.6 s
+//! without; the right hand no longer lifts when the left knee does. Over the twelve cases of
+//! `mcplan sweep` that end on the box, 41 s lost against 47 s without. Without the preload,
+//! 1.0 / 0.7 / 1.0 s but 69 s over the sweep. With the meshes and an 8 N preload: nothing lost
+//! at the three heights. With the press fading over 1 s the forearm rocks again (1.4 / 0.8 / 3.0 s);
 //! over 10 s, 3.4 / 0.7 / 12.9 s; never fading, 1.3 / 0.9 / 2.2 s but 61 s lost with the robot
 //! started 5 cm nearer the box. Pressing below 70 % of the recent load (7.5 s at 0.275 m) and
 //! a two-sided loop towards the minimum-norm shares of the weight (88 s; the 0.31 m climb
@@ -77,11 +79,12 @@ pub const LOAD_TIME: f64 = 2.0;
 pub const PRESS_RELEASE: f64 = 5.0;
 
 /// Least force load holding keeps on a touching point support (N): a hand or elbow that
-/// carries nothing (the upper arm's capsule beside it carrying the load) has no recent load to
-/// hold, and lifts at the first rock. At 5 N the thesis climb loses 0.2 / 0 / 2.8 s at
-/// 0.25 / 0.275 / 0.31 m (1.0 / 0.7 / 1.0 s without, 0.7 / 0 / 4.6 s at 3 N, 0.9 / 2.1 / 19.3 s
-/// at 10 N).
-pub const PRELOAD: f64 = 5.0;
+/// carries nothing has no recent load to hold, and lifts at the first rock. With the links
+/// that carry no contact colliding as their meshes, at 8 N the thesis climb loses nothing at
+/// 0.25 / 0.275 / 0.31 m (0 / 0 / 0.14 s at 5 N; at 0.31 m, 0.37 s at 3 N and 0 at 10 N),
+/// and 28.6 s over the twelve sweep cases that end on the box (29.3 s at 5 N). Tuned first with
+/// the upper arms' capsules on the box beside the elbows (5 N: 0.2 / 0 / 2.8 s).
+pub const PRELOAD: f64 = 8.0;
 
 /// Fastest press of an unloading support (m/s).
 pub const MAX_PRESS_SPEED: f64 = 0.03;

@@ -99,3 +99,24 @@ pub trait Engine {
     /// Mass properties the engine simulates for `body`.
     fn body_mass(&self, body: BodyId) -> BodyMass;
 }
+
+/// Per model body, the collision shapes an engine gives it under `geometry`
+/// ([`CollisionGeometry`](crate::CollisionGeometry)).
+pub(crate) fn simulated_shapes(
+    robot: &mcplan_robot::Robot,
+    geometry: crate::CollisionGeometry,
+) -> Vec<&[mcplan_model::shape::CollisionShape]> {
+    let model = &robot.model;
+    (0..model.bodies.len())
+        .map(|b| {
+            let carries = robot
+                .contacts
+                .iter()
+                .any(|c| model.frame(c.frame).body == mcplan_model::BodyId(b));
+            match &robot.exact_collisions {
+                Some(exact) if geometry == crate::CollisionGeometry::MeshesOffContacts && !carries => &exact[b][..],
+                _ => &model.bodies[b].collisions[..],
+            }
+        })
+        .collect()
+}

@@ -33,6 +33,7 @@ mod error;
 pub mod gravity;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
+mod plan_clock;
 mod plot;
 pub mod rapier;
 mod report;
@@ -43,9 +44,11 @@ pub use contact_log::{ContactLoss, ContactRecord, UnplannedContact};
 pub use control::{ControlInput, Controller, ControllerLaws, JointMode};
 pub use engine::{BodyMass, Engine, EngineContact, JointCommand};
 pub use error::SimError;
+pub use plan_clock::LandingWait;
 pub use plot::plot_svg;
-pub use report::{Fall, JointTorque, JointTracking, SimulationReport, TimeSeries};
+pub use report::{ContactForces, Fall, JointTorque, JointTracking, SimulationReport, TimeSeries};
 pub use run::{initial_configuration, simulate};
 pub use settings::{
-    Actuation, ControllerGains, EngineKind, GravityCompensation, ImpedanceGains, PidGains, Push, SimulationSettings,
+    Actuation, CollisionGeometry, ControllerGains, EngineKind, GravityCompensation, ImpedanceGains, PidGains, Push,
+    SimulationSettings,
 };

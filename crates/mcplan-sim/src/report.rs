@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::SimulationSettings;
 use crate::contact_log::{ContactLoss, ContactRecord, UnplannedContact};
+use crate::plan_clock::LandingWait;
 
 /// When and how the robot fell.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -110,9 +111,14 @@ pub struct SimulationReport {
     pub contacts: Vec<ContactRecord>,
     /// Planned supports absent longer than `contact_loss_time`.
     pub contact_losses: Vec<ContactLoss>,
+    /// The plan's clock waiting for late landings (`landing_wait`), in the order they
+    /// ended; the planned phases and losses are on the simulation's clock, shifted by them.
+    #[serde(default)]
+    pub landing_waits: Vec<LandingWait>,
     /// Contacts no planned phase explains, longer than `contact_loss_time`.
     pub unplanned_contacts: Vec<UnplannedContact>,
-    /// The motion's planned contact phases, the last ones extended through settling.
+    /// The motion's planned contact phases on the simulation's clock (shifted by the landing
+    /// waits), the last ones extended through settling.
     pub planned_phases: Vec<mcplan_trajectory::SupportInterval>,
     /// Per-joint tracking error.
     pub tracking: Vec<JointTracking>,
@@ -133,6 +139,19 @@ pub struct SimulationReport {
     /// of megabytes as JSON); [`SimulationReport::write_configurations_csv`] writes them.
     #[serde(skip)]
     pub configurations: Vec<Vec<f64>>,
+    /// The normal force on each contact point and link at the times of `series`. Not part of
+    /// `simulation.json`; [`SimulationReport::write_contact_forces_csv`] writes them.
+    #[serde(skip)]
+    pub contact_forces: ContactForces,
+}
+
+/// Normal forces per contact point or link over time, summed over the engine's contacts on it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ContactForces {
+    /// Contact point names, then `link:<body>` for touches away from every contact point.
+    pub names: Vec<String>,
+    /// Per sample: the force on each of `names` after the step (N).
+    pub samples: Vec<Vec<f64>>,
 }
 
 impl SimulationReport {
@@ -169,6 +188,38 @@ impl SimulationReport {
             write!(out, "{t}")?;
             for v in q {
                 write!(out, ",{v}")?;
+            }
+            writeln!(out)?;
+        }
+        Ok(())
+    }
+
+    /// The contact forces as CSV, one row per `series` time: `time`, then the normal force
+    /// (N) on each contact point or link that carried any, under its name.
+    pub fn write_contact_forces_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
+        let f = &self.contact_forces;
+        if f.samples.len() != self.series.time.len() || f.samples.iter().any(|s| s.len() != f.names.len()) {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!(
+                    "the report holds {} force samples for {} times (one read back from JSON has none)",
+                    f.samples.len(),
+                    self.series.time.len()
+                ),
+            ));
+        }
+        let used: Vec<usize> = (0..f.names.len())
+            .filter(|&i| f.samples.iter().any(|s| s[i] > 0.0))
+            .collect();
+        write!(out, "time")?;
+        for &i in &used {
+            write!(out, ",{}", f.names[i])?;
+        }
+        writeln!(out)?;
+        for (t, s) in self.series.time.iter().zip(&f.samples) {
+            write!(out, "{t}")?;
+            for &i in &used {
+                write!(out, ",{}", s[i])?;
             }
             writeln!(out)?;
         }
@@ -213,6 +264,15 @@ impl SimulationReport {
             self.contact_losses.len(),
             self.unplanned_contacts.len()
         );
+        if !self.landing_waits.is_empty() {
+            let waited: f64 = self.landing_waits.iter().map(|w| w.duration).sum();
+            let missed = self.landing_waits.iter().filter(|w| !w.touched).count();
+            let n = self.landing_waits.len();
+            s += &format!(
+                "  the plan waited {waited:.2} s for {n} late landing{} ({missed} never came)\n",
+                if n == 1 { "" } else { "s" }
+            );
+        }
         for l in self.contact_losses.iter().take(5) {
             s += &format!(
                 "    lost {} on {} from {:.2} s to {:.2} s\n",

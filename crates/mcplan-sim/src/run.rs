@@ -16,6 +16,7 @@ use crate::contact_log::{ContactLog, ContactNamer, contact_losses, contact_point
 use crate::contact_seeking::SeekSupport;
 use crate::control::{ControlInput, Controller, ControllerLaws, JointMode};
 use crate::engine::{Engine, EngineContact, JointCommand};
+use crate::plan_clock::PlanClock;
 use crate::report::{Fall, JointTorque, JointTracking, SimulationReport, TimeSeries};
 use crate::{EngineKind, GravityCompensation, SimError, SimulationSettings};
 
@@ -163,13 +164,19 @@ fn run(
     let mut log = ContactLog::new(settings.contact_gap);
 
     let dt = engine.timestep();
-    let total = motion.duration + settings.settle_time;
+    // The reference runs on the plan's clock, which waits for late landings.
+    let mut clock = PlanClock::new(&supports, dt, settings.landing_wait);
+    let total = motion.duration + settings.settle_time + clock.max_delay();
     if total > MAX_SIMULATED_TIME {
         return Err(bad(format!(
-            "{total:.0} s of motion and settling is more than the simulator's {MAX_SIMULATED_TIME:.0} s"
+            "{total:.0} s of motion, landing waits and settling is more than the simulator's {MAX_SIMULATED_TIME:.0} s"
         )));
     }
-    let steps = (total / dt).round() as u64;
+    // Bounds the loop: the motion with every wait run out, then the settling.
+    let max_steps = (total / dt).round() as u64;
+    let settle_steps = (settings.settle_time / dt).round() as u64;
+    let mut motion_end: Option<u64> = None;
+    let mut touching = vec![false; robot.contacts.len()];
     let plot_every = ((1.0 / settings.plot_rate_hz) / dt).round().max(1.0) as u64;
 
     let mut q = q0.clone();
@@ -190,16 +197,27 @@ fn run(
     let mut stats = vec![JointStats::default(); nj];
     let mut series = TimeSeries::default();
     let mut configurations = Vec::new();
+    let mut contact_forces = crate::report::ContactForces {
+        names: namer.names().to_vec(),
+        samples: Vec::new(),
+    };
     let mut fell: Option<Fall> = None;
     let mut tracked_steps = 0u64;
     let ground = scene.ground.height;
 
-    for k in 0..steps {
+    for k in 0..max_steps {
         let t = k as f64 * dt;
+        let plan_time = clock.time();
+        if plan_time >= motion.duration - 0.5 * dt && motion_end.is_none() {
+            motion_end = Some(k);
+        }
+        if motion_end.is_some_and(|end| k >= end + settle_steps) {
+            break;
+        }
         engine.read_state(&mut q, &mut qd);
-        let tr = t.min(motion.duration);
+        let tr = plan_time.min(motion.duration);
         traj.position_at(tr, &mut spline_q);
-        if t < motion.duration {
+        if motion_end.is_none() {
             traj.velocity_at(tr, &mut spline_v);
         } else {
             spline_v.fill(0.0);
@@ -255,7 +273,7 @@ fn run(
         }
         for (j, r) in released.iter_mut().enumerate() {
             // The planned supports run on while the last posture is held.
-            *r = t >= release_time && below[j].iter().any(|p| p[0] <= tr && tr <= p[1]);
+            *r = tr >= release_time && below[j].iter().any(|p| p[0] <= tr && tr <= p[1]);
         }
         if seek {
             // Supports are on horizontal tops (ground, box tops): the inward normal is −z.
@@ -316,6 +334,12 @@ fn run(
         let drop = planned.position[2] - q[2];
         if plot_tick {
             configurations.push(q.as_slice().to_vec());
+            // The forces of the last step, on the contacts named after it.
+            let mut forces = vec![0.0; contact_forces.names.len()];
+            for (&(c, _), e) in named.iter().zip(&contacts) {
+                forces[c] += e.normal_force;
+            }
+            contact_forces.samples.push(forces);
             series.time.push(t);
             series.base_height.push(base_height);
             series.com_margin.push(com_margin(&points, &com));
@@ -365,24 +389,37 @@ fn run(
                 log.touch(namer.contact_name(c), surface, te, dt);
             }
         }
+        touching.fill(false);
+        for &(c, _) in &named {
+            if let Some(&k) = sole.get(c) {
+                touching[k] = true;
+            }
+        }
+        clock.advance(engine.time(), |k| touching[k]);
     }
 
     engine.read_state(&mut q, &mut qd);
     let simulated_time = engine.time();
     let records = log.records();
-    // The supports planned to the end of the motion go on while its last posture is held.
+    // The planned phases on the simulation's clock; those planned to the end of the motion
+    // go on while its last posture is held.
     let mut planned = motion.contact_phases.clone();
     for p in &mut planned {
+        let to_end = p.end >= motion.duration - 1e-9;
+        p.start = clock.time_left(p.start);
+        p.end = if to_end {
+            clock.time_reached(motion.duration) + settings.settle_time
+        } else {
+            clock.time_reached(p.end)
+        };
         // A planned toe pivot is support by the sole.
         if let Some(k) = robot.contacts.iter().position(|c| c.name == p.contact)
             && let Some(sole) = crate::contact_log::sole_of(robot, k)
         {
             p.contact = robot.contacts[sole].name.clone();
         }
-        if p.end >= motion.duration - 1e-9 {
-            p.end = p.end.max(total);
-        }
     }
+    let landing_waits = clock.waits(simulated_time, |k| robot.contacts[k].name.clone());
     let losses = contact_losses(&records, &planned, simulated_time, settings.contact_loss_time);
     let unplanned = unplanned_contacts(&records, &planned, settings.contact_loss_time);
     let (success, outcome) = judge(scene, &q, &contacts, &fell);
@@ -420,12 +457,13 @@ fn run(
         simulated_time,
         success,
         outcome,
-        self_positioning_from: Some(release_time)
+        self_positioning_from: Some(clock.time_reached(release_time))
             .filter(|t| settings.self_positioning && *t <= simulated_time && !robot.self_positioning_joints.is_empty()),
         fell,
         final_base_position: [q[0], q[1], q[2]],
         contacts: records,
         contact_losses: losses,
+        landing_waits,
         unplanned_contacts: unplanned,
         planned_phases: planned,
         tracking_rms_max: tracking.iter().map(|t| t.rms).fold(0.0, f64::max),
@@ -436,6 +474,7 @@ fn run(
         wall_time,
         series,
         configurations,
+        contact_forces,
     })
 }
 

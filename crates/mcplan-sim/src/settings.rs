@@ -59,6 +59,23 @@ pub enum GravityCompensation {
     PlannedContacts,
 }
 
+/// The robot's collision shapes in the engine.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CollisionGeometry {
+    /// The planner's model on every link (COMAN: the upstream capsules, each enclosing its
+    /// link's mesh).
+    Capsules,
+    /// Links that carry no contact point collide with their collision meshes' convex hulls
+    /// (the profile's `exact_collision_urdf`); links that do keep the planner's shapes, on
+    /// which the contact points are defined. A capsule encloses its mesh with room to spare
+    /// where the mesh ends flat: COMAN's upper-arm capsule reaches 16 mm below the mesh at the
+    /// elbow, so with the forearm on the box the capsule touches beside the planned elbow and
+    /// takes 40–80 N the real arm never would. Capsules everywhere for a robot without meshes.
+    #[default]
+    MeshesOffContacts,
+}
+
 /// How the PD part of each controller is integrated.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -166,6 +183,8 @@ pub struct SimulationSettings {
     pub gravity_compensation: GravityCompensation,
     /// Implicit or explicit PD.
     pub actuation: Actuation,
+    /// The robot's collision shapes.
+    pub collision_geometry: CollisionGeometry,
     /// Reflected rotor inertia added to every joint (kg·m²). COMAN's geared motors have
     /// some; with explicit actuation it must be ≥ Kd·dt/2 = 0.01 at Kd 20, 1 kHz.
     pub armature: f64,
@@ -219,11 +238,17 @@ pub struct SimulationSettings {
     pub contact_seeking_speed: f64,
     /// Gain (m/(N·s)) of the contact seeking's load holding
     /// ([`crate::contact_seeking`]): a touching hand, elbow or knee whose force falls below
-    /// half its recent load (or below 5 N) is pressed in at this gain times the shortfall,
+    /// half its recent load (or below 8 N) is pressed in at this gain times the shortfall,
     /// before it lifts; 0 turns it off, and it acts only with the seeking on. On by default
-    /// at 1e-3: on the thesis climb the supports are lost for 0.2 / 0 / 2.8 s against
-    /// 1.9 / 1.3 / 3.6 s without, at 0.25 / 0.275 / 0.31 m.
+    /// at 1e-3: on the thesis climb (with the upper arms' capsules then on the box) the
+    /// supports were lost for 0.2 / 0 / 2.8 s against 1.9 / 1.3 / 3.6 s without, at
+    /// 0.25 / 0.275 / 0.31 m.
     pub load_holding_gain: f64,
+    /// Longest the plan's clock waits at a planned landing for the support to touch (s;
+    /// [`crate::LandingWait`]), event-based execution beyond the thesis's open-loop timing:
+    /// the reference stands while the contact seeking moves the support in, so the plan does
+    /// not shift weight onto a hand that is not there yet. 0: the plan's own clock.
+    pub landing_wait: f64,
 }
 
 impl Default for SimulationSettings {
@@ -235,6 +260,7 @@ impl Default for SimulationSettings {
             gains: ControllerGains::default(),
             gravity_compensation: GravityCompensation::PlannedContacts,
             actuation: Actuation::Implicit,
+            collision_geometry: CollisionGeometry::MeshesOffContacts,
             armature: 0.01,
             self_positioning: false,
             fall_drop: 0.2,
@@ -249,6 +275,7 @@ impl Default for SimulationSettings {
             com_feedback_time: 0.0,
             contact_seeking_speed: 0.01,
             load_holding_gain: 1e-3,
+            landing_wait: 1.0,
         }
     }
 }
@@ -291,6 +318,7 @@ impl SimulationSettings {
             ("com_feedback_time", self.com_feedback_time),
             ("contact_seeking_speed", self.contact_seeking_speed),
             ("load_holding_gain", self.load_holding_gain),
+            ("landing_wait", self.landing_wait),
         ];
         for (what, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {

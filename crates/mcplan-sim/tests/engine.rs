@@ -6,7 +6,7 @@ use mcplan_model::testing::SplitMix64;
 use mcplan_model::{BodyId, Data, GRAVITY, forward_kinematics};
 use mcplan_scene::Scene;
 use mcplan_sim::rapier::RapierEngine;
-use mcplan_sim::{Engine, GravityCompensation, JointCommand, SimulationSettings};
+use mcplan_sim::{CollisionGeometry, Engine, GravityCompensation, JointCommand, SimulationSettings};
 
 fn scene_with_ground_at(height: f64) -> Scene {
     Scene::from_toml(&format!(
@@ -197,4 +197,26 @@ fn swinging_the_arms_in_free_fall_leaves_the_centre_of_mass_on_its_parabola() {
         "drop {drop} vs {}",
         0.5 * GRAVITY * t * t
     );
+}
+
+/// A link that carries no contact point collides as its mesh by default, as the planner's
+/// capsule on request: COMAN's upper arm, elbow bent, its capsule 16 mm below its mesh at the
+/// elbow, over a box whose top is 5 mm below or above the mesh's lowest point.
+#[test]
+fn a_link_without_contacts_collides_as_its_mesh_and_as_its_capsule_on_request() {
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let (q, arm, [capsule, mesh], under) = common::upper_arm_down(&robot);
+    eprintln!("upper arm's lowest point: capsule {capsule:.4} m, mesh {mesh:.4} m");
+    assert!(mesh > capsule + 0.012, "mesh {mesh}, capsule {capsule}");
+    let touches = |geometry: CollisionGeometry, top: f64| {
+        let settings = SimulationSettings {
+            collision_geometry: geometry,
+            ..Default::default()
+        };
+        let mut engine = RapierEngine::new(&robot, &common::box_behind(under, top), &q, &settings).unwrap();
+        common::touches_obstacle_after_a_step(&mut engine, arm)
+    };
+    assert!(touches(CollisionGeometry::Capsules, mesh - 0.005));
+    assert!(!touches(CollisionGeometry::MeshesOffContacts, mesh - 0.005));
+    assert!(touches(CollisionGeometry::MeshesOffContacts, mesh + 0.005));
 }

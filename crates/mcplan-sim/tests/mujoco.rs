@@ -9,7 +9,7 @@ use mcplan_model::testing::SplitMix64;
 use mcplan_model::{BodyId, Data, forward_kinematics};
 use mcplan_scene::Scene;
 use mcplan_sim::mujoco::MujocoEngine;
-use mcplan_sim::{Engine, EngineKind, GravityCompensation, SimulationSettings, simulate};
+use mcplan_sim::{CollisionGeometry, Engine, EngineKind, GravityCompensation, SimulationSettings, simulate};
 
 fn flat(height: f64) -> Scene {
     Scene::from_toml(&format!(
@@ -81,4 +81,24 @@ fn mujoco_stands_crouches_and_falls_without_compensation_as_measured() {
         eprintln!("compensation {name}: {:?}", r.fell);
         assert!(r.fell.is_some(), "compensation {name} held up in MuJoCo");
     }
+}
+
+/// As in rapier (`tests/engine.rs`): the upper arm collides as its mesh's hull, placed where
+/// the URDF puts it (a box 5 mm below its lowest point is clear, 5 mm above is touched), and
+/// as its capsule on request.
+#[test]
+fn mujoco_collides_a_link_without_contacts_as_its_mesh() {
+    let robot = mcplan_robot::builtin("coman").unwrap();
+    let (q, arm, [_, mesh], under) = common::upper_arm_down(&robot);
+    let touches = |geometry: CollisionGeometry, top: f64| {
+        let settings = SimulationSettings {
+            collision_geometry: geometry,
+            ..mujoco()
+        };
+        let mut engine = MujocoEngine::new(&robot, &common::box_behind(under, top), &q, &settings).unwrap();
+        common::touches_obstacle_after_a_step(&mut engine, arm)
+    };
+    assert!(touches(CollisionGeometry::Capsules, mesh - 0.005));
+    assert!(!touches(CollisionGeometry::MeshesOffContacts, mesh - 0.005));
+    assert!(touches(CollisionGeometry::MeshesOffContacts, mesh + 0.005));
 }

@@ -30,6 +30,11 @@ fn hovering_hand(speed: f64) -> SimulationReport {
 /// COMAN at home for 4 s with its left hand planned on a box whose top is `gap` below the
 /// hand ball (negative: the ball presses into it).
 fn hand_over_box(gap: f64, settings: &SimulationSettings) -> SimulationReport {
+    hand_landing_on_box(gap, 0.0, settings)
+}
+
+/// As [`hand_over_box`], the hand planned on the box from `landing` (s).
+fn hand_landing_on_box(gap: f64, landing: f64, settings: &SimulationSettings) -> SimulationReport {
     let robot = mcplan_robot::builtin("coman").unwrap();
     let mut motion = common::hold_home(&robot, 4.0);
     let q = common::on_ground(&robot, &robot.home);
@@ -53,7 +58,7 @@ fn hand_over_box(gap: f64, settings: &SimulationSettings) -> SimulationReport {
     motion.contact_phases.push(SupportInterval {
         contact: "LHand".into(),
         surface: "box.top".into(),
-        start: 0.0,
+        start: landing,
         end: motion.duration,
         position: [p.x, p.y, top],
     });
@@ -86,6 +91,60 @@ fn a_hovering_hand_stays_up_without_seeking_and_comes_down_with_it() {
     assert!(on[0][1] > with.simulated_time - 0.01, "{on:?}");
     let losses: Vec<_> = with.contact_losses.iter().filter(|l| l.contact != "LHand").collect();
     assert!(losses.is_empty(), "{losses:?}");
+}
+
+/// Event-based execution: a hand planned to land at 1 s hovers 1 cm above the box. The plan's
+/// clock stands at 1 s while the seeking brings the hand down, and goes on once it touches:
+/// the landing is late, not lost, and everything after it runs later by the wait. On the
+/// plan's own clock the same hand is a support lost from 1 s until it touches.
+#[test]
+fn the_plan_waits_for_a_late_landing_and_then_goes_on() {
+    let landing = 1.0;
+    let waiting = SimulationSettings {
+        settle_time: 0.0,
+        landing_wait: 3.0,
+        ..Default::default()
+    };
+    let r = hand_landing_on_box(GAP, landing, &waiting);
+    eprintln!("waiting:\n{}", r.summary());
+    assert!(r.fell.is_none(), "{:?}", r.fell);
+    assert_eq!(r.landing_waits.len(), 1, "{:?}", r.landing_waits);
+    let w = &r.landing_waits[0];
+    assert!(w.touched && w.contact == "LHand", "{w:?}");
+    assert_eq!(w.planned, landing);
+    assert!((w.start - landing).abs() < 2e-3, "{w:?}");
+    // 1 cm at 1 cm/s, and the arm's lag behind the seeking's reference.
+    assert!(w.duration > 0.5 && w.duration < 2.0, "{w:?}");
+    // It touched when the clock went on, and the rest of the motion ran after the wait.
+    let on = hand_on_box(&r);
+    assert!(!on.is_empty(), "{on:?}");
+    assert!((on[0][0] - (w.start + w.duration)).abs() < 0.02, "{on:?} vs {w:?}");
+    assert!(
+        (r.simulated_time - (4.0 + w.duration)).abs() < 2e-3,
+        "{}",
+        r.simulated_time
+    );
+    let phase = r.planned_phases.iter().find(|p| p.contact == "LHand").unwrap();
+    assert!((phase.start - (w.start + w.duration)).abs() < 2e-3, "{phase:?}");
+    assert!(r.contact_losses.is_empty(), "{:?}", r.contact_losses);
+
+    let own_clock = hand_landing_on_box(
+        GAP,
+        landing,
+        &SimulationSettings {
+            landing_wait: 0.0,
+            ..waiting
+        },
+    );
+    assert!(own_clock.landing_waits.is_empty());
+    assert!((own_clock.simulated_time - 4.0).abs() < 2e-3);
+    let loss = own_clock.contact_losses.iter().find(|l| l.contact == "LHand");
+    let loss = loss.unwrap_or_else(|| panic!("{:?}", own_clock.contact_losses));
+    let touched = hand_on_box(&own_clock)[0][0];
+    assert!(
+        (loss.start - landing).abs() < 1e-9 && (loss.end - touched).abs() < 0.02,
+        "{loss:?}, touched at {touched}"
+    );
 }
 
 /// Load holding, on the kinematics alone: a touching hand whose force drops to an eighth of
@@ -164,7 +223,7 @@ fn load_holding_presses_an_unloading_hand_in_and_holds_the_rest() {
         "no load holding: {:?}",
         without.offset()
     );
-    // A hand touching with nothing on it is pressed towards the preload, at gain × 5 N.
+    // A hand touching with nothing on it is pressed towards the preload, at gain × PRELOAD.
     let mut unloaded = ContactSeeking::new(0.01, gain, model.nv(), model.joints.len());
     let kin = forward_kinematics(model, &mut data, &q0).unwrap();
     unloaded.update(&kin, &supports(0.0), &passive, dt);

@@ -169,13 +169,19 @@ fn ankles_self_position_after_an_arm_phase_and_a_missing_hand_is_a_loss() {
     assert_eq!(held.self_positioning_from, None);
     assert!(ankle(&r) > 2.0 * ankle(&held));
     assert!(r.fell.is_none() && held.fell.is_none());
+    // The hand never comes: the plan's clock waits for it `landing_wait`, then goes on, and
+    // the hand is lost from then to the end.
+    let wait = settings.landing_wait;
+    assert_eq!(r.landing_waits.len(), 1, "{:?}", r.landing_waits);
+    let w = &r.landing_waits[0];
+    assert!(!w.touched && (w.duration - wait).abs() < 2e-3, "{w:?}");
     let loss = r
         .contact_losses
         .iter()
         .find(|l| l.contact == "LHand")
         .expect("hand loss");
     assert!(
-        (loss.start - 1.0).abs() < 1e-9 && (loss.end - motion.duration).abs() < 1e-6,
+        (loss.start - 1.0 - wait).abs() < 2e-3 && (loss.end - motion.duration - wait).abs() < 2e-3,
         "{loss:?}"
     );
     assert_eq!(r.contact_losses.len(), 1, "{:?}", r.contact_losses);

@@ -404,6 +404,9 @@ fn write_plan(dir: &Path, sequence: &ContactSequence, keyframes: &KeyFrames, mot
             let mut csv = Vec::new();
             r.write_configurations_csv(w.model, &mut csv)?;
             files.push(("simulation_trajectory.csv", String::from_utf8(csv)?));
+            let mut forces = Vec::new();
+            r.write_contact_forces_csv(&mut forces)?;
+            files.push(("simulation_forces.csv", String::from_utf8(forces)?));
         }
         files.push(("summary.json", serde_json::to_string_pretty(w.summary)? + "\n"));
     }

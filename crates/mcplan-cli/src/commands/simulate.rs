@@ -1,6 +1,7 @@
 //! `mcplan simulate --plan DIR`: execute a plan folder's `motion.json` in the physics
-//! simulator and write `simulation.json`, `simulation.svg` and `simulation_trajectory.csv`
-//! (the simulated configurations, laid out as `trajectory.csv` with the base in front).
+//! simulator and write `simulation.json`, `simulation.svg`, `simulation_trajectory.csv` (the
+//! simulated configurations, laid out as `trajectory.csv` with the base in front) and
+//! `simulation_forces.csv` (the normal force on each contact point and link that carried any).
 //!
 //! The scene is, in order: the plan folder's own `scene.toml` (what the motion was planned
 //! for), else `--scene` (a built-in name or a TOML path), else the built-in
@@ -78,23 +79,28 @@ pub fn run(o: &Options) -> Result<String> {
     let svg = plot_svg(&report)?;
     let mut csv = Vec::new();
     report.write_configurations_csv(&robot.model, &mut csv)?;
+    let mut forces = Vec::new();
+    report.write_contact_forces_csv(&mut forces)?;
 
     let out = o.out.unwrap_or(o.plan);
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let json_path = out.join("simulation.json");
     let svg_path = out.join("simulation.svg");
     let csv_path = out.join("simulation_trajectory.csv");
+    let forces_path = out.join("simulation_forces.csv");
     std::fs::write(&json_path, report.to_json()).with_context(|| format!("cannot write {}", json_path.display()))?;
     std::fs::write(&svg_path, svg).with_context(|| format!("cannot write {}", svg_path.display()))?;
     std::fs::write(&csv_path, csv).with_context(|| format!("cannot write {}", csv_path.display()))?;
+    std::fs::write(&forces_path, forces).with_context(|| format!("cannot write {}", forces_path.display()))?;
 
     let mut text = format!("scene: {scene_source}\n");
     text += &report.summary();
     text += &format!(
-        "wrote {}, {} and {}\n",
+        "wrote {}, {}, {} and {}\n",
         json_path.display(),
         svg_path.display(),
-        csv_path.display()
+        csv_path.display(),
+        forces_path.display()
     );
     Ok(text)
 }

@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use mcplan_model::math::{Iso3, Vec3};
-use mcplan_model::shape::Geometry;
+use mcplan_model::shape::{CollisionShape, Geometry};
 use mcplan_model::{BodyId, Model};
 use mcplan_scene::Scene;
 use nalgebra::{DVector, UnitQuaternion};
@@ -49,6 +49,7 @@ const MIN_INERTIA: f64 = 1e-8;
 
 pub(super) fn write(
     model: &Model,
+    shapes: &[&[CollisionShape]],
     scene: &Scene,
     q: &DVector<f64>,
     settings: &SimulationSettings,
@@ -72,6 +73,25 @@ pub(super) fn write(
         settings.solver_iterations.max(10)
     )
     .map_err(w)?;
+    // Mesh collision shapes as assets: MuJoCo collides a mesh geom as its convex hull.
+    let meshes: Vec<(usize, usize, &Vec<Vec3>)> = shapes
+        .iter()
+        .enumerate()
+        .flat_map(|(b, list)| {
+            list.iter().enumerate().filter_map(move |(k, s)| match &s.geometry {
+                Geometry::Mesh { vertices, .. } => Some((b, k, vertices)),
+                _ => None,
+            })
+        })
+        .collect();
+    if !meshes.is_empty() {
+        writeln!(x, "<asset>").map_err(w)?;
+        for (b, k, vertices) in meshes {
+            let list: Vec<String> = vertices.iter().map(v3).collect();
+            writeln!(x, "<mesh name=\"{}\" vertex=\"{}\"/>", mesh_name(b, k), list.join(" ")).map_err(w)?;
+        }
+        writeln!(x, "</asset>").map_err(w)?;
+    }
     writeln!(x, "<worldbody>").map_err(w)?;
     writeln!(
         x,
@@ -93,14 +113,20 @@ pub(super) fn write(
         .map_err(w)?;
     }
     let base = mcplan_model::configuration::base_pose(model, q);
-    write_body(&mut x, model, BodyId(0), &base, settings, damping)?;
+    write_body(&mut x, model, shapes, BodyId(0), &base, settings, damping)?;
     writeln!(x, "</worldbody>\n</mujoco>").map_err(w)?;
     Ok(x)
+}
+
+/// MJCF name of the mesh of collision shape `k` of body `b`.
+fn mesh_name(b: usize, k: usize) -> String {
+    format!("mesh{b}_{k}")
 }
 
 fn write_body(
     x: &mut String,
     model: &Model,
+    shapes: &[&[CollisionShape]],
     b: BodyId,
     parent_from_body: &Iso3,
     settings: &SimulationSettings,
@@ -144,29 +170,26 @@ fn write_body(
         r[(1, 2)]
     )
     .map_err(w)?;
-    for s in &body.collisions {
-        let (kind, size) = match &s.geometry {
-            Geometry::Box { half_extents } => ("box", v3(half_extents)),
-            Geometry::Sphere { radius } => ("sphere", format!("{radius}")),
-            Geometry::Capsule { radius, half_length } => ("capsule", format!("{radius} {half_length}")),
-            Geometry::Cylinder { radius, half_length } => ("cylinder", format!("{radius} {half_length}")),
-            Geometry::Mesh { .. } => {
-                return Err(err(format!(
-                    "mesh collision of link {:?}: use the capsule model with the mujoco engine",
-                    s.link
-                )));
+    for (k, s) in shapes[b.0].iter().enumerate() {
+        let shape = match &s.geometry {
+            Geometry::Box { half_extents } => format!("type=\"box\" size=\"{}\"", v3(half_extents)),
+            Geometry::Sphere { radius } => format!("type=\"sphere\" size=\"{radius}\""),
+            Geometry::Capsule { radius, half_length } => format!("type=\"capsule\" size=\"{radius} {half_length}\""),
+            Geometry::Cylinder { radius, half_length } => {
+                format!("type=\"cylinder\" size=\"{radius} {half_length}\"")
             }
+            Geometry::Mesh { .. } => format!("type=\"mesh\" mesh=\"{}\"", mesh_name(b.0, k)),
         };
         writeln!(
             x,
-            "<geom type=\"{kind}\" size=\"{size}\" {} {ROBOT_GEOM} density=\"0\"/>",
+            "<geom {shape} {} {ROBOT_GEOM} density=\"0\"/>",
             placement(&s.body_from_shape)
         )
         .map_err(w)?;
     }
     for (k, j) in model.joints.iter().enumerate() {
         if j.parent == b {
-            write_body(x, model, BodyId(k + 1), &j.parent_from_joint, settings, damping)?;
+            write_body(x, model, shapes, BodyId(k + 1), &j.parent_from_joint, settings, damping)?;
         }
     }
     writeln!(x, "</body>").map_err(w)?;

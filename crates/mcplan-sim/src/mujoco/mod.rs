@@ -76,7 +76,8 @@ impl MujocoEngine {
                 Actuation::Explicit => 0.0,
             })
             .collect();
-        let xml = mjcf::write(model, scene, q, settings, &damping)?;
+        let shapes = crate::engine::simulated_shapes(robot, settings.collision_geometry);
+        let xml = mjcf::write(model, &shapes, scene, q, settings, &damping)?;
         let mj = MjModel::from_xml_string(&xml).map_err(|e| err(e.to_string()))?;
         let mut data = MjData::new(Box::new(mj));
         let m = data.model();

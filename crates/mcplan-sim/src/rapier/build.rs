@@ -92,6 +92,7 @@ pub(super) fn build(
     // with COMAN's pelvis centre of mass 5.9 cm from its frame, at every sample). So the
     // root's rapier frame is the model's base frame moved to its centre of mass.
     let root_offset = model.bodies[0].inertia.com;
+    let shapes = crate::engine::simulated_shapes(robot, settings.collision_geometry);
     let mut bodies = Vec::with_capacity(model.bodies.len());
     for (b, body) in model.bodies.iter().enumerate() {
         let i = &body.inertia;
@@ -109,7 +110,7 @@ pub(super) fn build(
             .can_sleep(false)
             .build();
         let handle = world.bodies.insert(rb);
-        for shape in &body.collisions {
+        for shape in shapes[b] {
             let Some(builder) = collider(&shape.geometry, &(body_from_rapier.inverse() * shape.body_from_shape)) else {
                 return Err(err(format!("collision shape of link {:?} cannot be built", shape.link)));
             };

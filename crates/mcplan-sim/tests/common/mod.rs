@@ -102,3 +102,60 @@ pub fn crouch(robot: &Robot, knee: f64, max_velocity: f64) -> Motion {
     let low = on_ground(robot, &low);
     motion_through(robot, &[home.clone(), low, home], max_velocity, 0.01)
 }
+
+/// COMAN on the ground with its left elbow bent square (forearm forward, upper arm down).
+/// Returns the configuration, the upper arm's body, the lowest heights of its capsule and of
+/// its mesh (m), and the horizontal place under the capsule's lowest point.
+pub fn upper_arm_down(robot: &Robot) -> (DVector<f64>, mcplan_model::BodyId, [f64; 2], [f64; 2]) {
+    use mcplan_model::shape::Geometry;
+    let model = &robot.model;
+    let mut q = robot.home.clone();
+    q[model.q_index(model.joint_id("LElbj").unwrap())] = -std::f64::consts::FRAC_PI_2;
+    let q = on_ground(robot, &q);
+    let arm = model.frame(model.frame_id("LShy").unwrap()).body;
+    let mut data = Data::new(model);
+    let kin = forward_kinematics(model, &mut data, &q).unwrap();
+    let world_from_body = kin.world_from_body(arm);
+    let mut capsule = (f64::INFINITY, nalgebra::Vector3::zeros());
+    for s in &model.bodies[arm.0].collisions {
+        if let Geometry::Capsule { radius, half_length } = s.geometry {
+            for end in [-half_length, half_length] {
+                let p = world_from_body * s.body_from_shape * nalgebra::Point3::new(0.0, 0.0, end);
+                if p.z - radius < capsule.0 {
+                    capsule = (p.z - radius, p.coords);
+                }
+            }
+        }
+    }
+    let exact = robot.exact_collisions.as_ref().expect("COMAN has its meshes");
+    let mut mesh = f64::INFINITY;
+    for s in &exact[arm.0] {
+        if let Geometry::Mesh { vertices, .. } = &s.geometry {
+            for v in vertices {
+                mesh = mesh.min((world_from_body * s.body_from_shape * nalgebra::Point3::from(*v)).z);
+            }
+        }
+    }
+    (q, arm, [capsule.0, mesh], [capsule.1.x, capsule.1.y])
+}
+
+/// A box on the ground with its top at `top`, reaching back from 5 mm in front of `under`
+/// (the forearm of [`upper_arm_down`] starts 2 cm further forward).
+pub fn box_behind(under: [f64; 2], top: f64) -> mcplan_scene::Scene {
+    let (x, y) = (under[0] + 0.005 - 0.05, under[1]);
+    mcplan_scene::Scene::from_toml(&format!(
+        "[ground]\nheight = 0.0\nfriction = 0.8\n\
+         [[obstacle]]\nname = \"box\"\ncenter = [{x}, {y}, {}]\nsize = [0.1, 0.06, {top}]\nyaw = 0.0\nfriction = 0.8\n\
+         [start]\nbase_xy = [0.0, 0.0]\nyaw = 0.0\n",
+        0.5 * top
+    ))
+    .unwrap()
+}
+
+/// Whether `body` touches the scene's first obstacle after one step of `engine`.
+pub fn touches_obstacle_after_a_step(engine: &mut dyn mcplan_sim::Engine, body: mcplan_model::BodyId) -> bool {
+    engine.step().unwrap();
+    let mut contacts = Vec::new();
+    engine.contacts(&mut contacts);
+    contacts.iter().any(|c| c.body == body && c.solid == 1)
+}
