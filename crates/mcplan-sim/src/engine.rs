@@ -107,14 +107,15 @@ pub(crate) fn simulated_shapes(
     geometry: crate::CollisionGeometry,
 ) -> Vec<&[mcplan_model::shape::CollisionShape]> {
     let model = &robot.model;
+    let carriers: Vec<usize> = robot.contacts.iter().map(|c| model.frame(c.frame).body.0).collect();
+    let parent = |b: usize| model.bodies[b].parent.map(|p| p.0);
     (0..model.bodies.len())
         .map(|b| {
-            let carries = robot
-                .contacts
-                .iter()
-                .any(|c| model.frame(c.frame).body == mcplan_model::BodyId(b));
+            // Beside a contact: a tree neighbour of a body that carries one, carrying none.
+            let beside =
+                !carriers.contains(&b) && carriers.iter().any(|&c| parent(c) == Some(b) || parent(b) == Some(c));
             match &robot.exact_collisions {
-                Some(exact) if geometry == crate::CollisionGeometry::MeshesOffContacts && !carries => &exact[b][..],
+                Some(exact) if geometry == crate::CollisionGeometry::MeshesBesideContacts && beside => &exact[b][..],
                 _ => &model.bodies[b].collisions[..],
             }
         })

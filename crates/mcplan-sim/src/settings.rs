@@ -66,14 +66,18 @@ pub enum CollisionGeometry {
     /// The planner's model on every link (COMAN: the upstream capsules, each enclosing its
     /// link's mesh).
     Capsules,
-    /// Links that carry no contact point collide with their collision meshes' convex hulls
-    /// (the profile's `exact_collision_urdf`); links that do keep the planner's shapes, on
-    /// which the contact points are defined. A capsule encloses its mesh with room to spare
-    /// where the mesh ends flat: COMAN's upper-arm capsule reaches 16 mm below the mesh at the
-    /// elbow, so with the forearm on the box the capsule touches beside the planned elbow and
-    /// takes 40–80 N the real arm never would. Capsules everywhere for a robot without meshes.
+    /// The links beside a contact (tree neighbours of a link that carries a contact point,
+    /// carrying none themselves) collide with their collision meshes' convex hulls (the
+    /// profile's `exact_collision_urdf`); every other link keeps the planner's shape. The plan
+    /// lets exactly those links touch a surface beside a contact, and a capsule encloses its
+    /// mesh with room to spare where the mesh ends flat: COMAN's upper-arm capsule reaches
+    /// 16 mm below the mesh at the elbow, so with the forearm on the box it lay beside the
+    /// planned elbow and took 40–80 N the real arm never would. Contact links keep the
+    /// capsules their contact spheres are defined on; the others keep clear in the plan, and
+    /// hulls on them too cost 13 % of the run time (their bounding boxes are recomputed over
+    /// some 5000 hull vertices per step). Capsules everywhere for a robot without meshes.
     #[default]
-    MeshesOffContacts,
+    MeshesBesideContacts,
 }
 
 /// How the PD part of each controller is integrated.
@@ -260,7 +264,7 @@ impl Default for SimulationSettings {
             gains: ControllerGains::default(),
             gravity_compensation: GravityCompensation::PlannedContacts,
             actuation: Actuation::Implicit,
-            collision_geometry: CollisionGeometry::MeshesOffContacts,
+            collision_geometry: CollisionGeometry::MeshesBesideContacts,
             armature: 0.01,
             self_positioning: false,
             fall_drop: 0.2,

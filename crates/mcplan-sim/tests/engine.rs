@@ -199,7 +199,7 @@ fn swinging_the_arms_in_free_fall_leaves_the_centre_of_mass_on_its_parabola() {
     );
 }
 
-/// A link that carries no contact point collides as its mesh by default, as the planner's
+/// A link beside a contact collides as its mesh by default, as the planner's
 /// capsule on request: COMAN's upper arm, elbow bent, its capsule 16 mm below its mesh at the
 /// elbow, over a box whose top is 5 mm below or above the mesh's lowest point.
 #[test]
@@ -217,6 +217,6 @@ fn a_link_without_contacts_collides_as_its_mesh_and_as_its_capsule_on_request() 
         common::touches_obstacle_after_a_step(&mut engine, arm)
     };
     assert!(touches(CollisionGeometry::Capsules, mesh - 0.005));
-    assert!(!touches(CollisionGeometry::MeshesOffContacts, mesh - 0.005));
-    assert!(touches(CollisionGeometry::MeshesOffContacts, mesh + 0.005));
+    assert!(!touches(CollisionGeometry::MeshesBesideContacts, mesh - 0.005));
+    assert!(touches(CollisionGeometry::MeshesBesideContacts, mesh + 0.005));
 }

@@ -99,6 +99,6 @@ fn mujoco_collides_a_link_without_contacts_as_its_mesh() {
         common::touches_obstacle_after_a_step(&mut engine, arm)
     };
     assert!(touches(CollisionGeometry::Capsules, mesh - 0.005));
-    assert!(!touches(CollisionGeometry::MeshesOffContacts, mesh - 0.005));
-    assert!(touches(CollisionGeometry::MeshesOffContacts, mesh + 0.005));
+    assert!(!touches(CollisionGeometry::MeshesBesideContacts, mesh - 0.005));
+    assert!(touches(CollisionGeometry::MeshesBesideContacts, mesh + 0.005));
 }
