@@ -108,14 +108,17 @@ fn a_box_five_centimetres_higher_than_planned_is_reported_honestly() {
     let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 2, "{text}");
     for r in &rows {
-        assert_eq!(r.len(), 10, "{r:?}");
+        assert_eq!(r.len(), 11, "{r:?}");
         assert_eq!(r[2], "true", "planned: {r:?}");
         // Whatever happens, it is said consistently: success, or a fall time or a reason.
         let success = r[3] == "true";
-        assert!(success || !r[4].is_empty() || !r[9].is_empty(), "{r:?}");
+        assert!(success || !r[4].is_empty() || !r[10].is_empty(), "{r:?}");
         // Time lost exactly when something was lost.
         let (losses, lost): (usize, f64) = (r[5].parse().unwrap(), r[6].parse().unwrap());
         assert_eq!(losses == 0, lost == 0.0, "{r:?}");
-        assert!(r[8].parse::<f64>().unwrap() > 0.0, "{r:?}");
+        // The plan's clock waits at most a second per landing.
+        let waited: f64 = r[7].parse().unwrap();
+        assert!(waited >= 0.0 && waited.is_finite(), "{r:?}");
+        assert!(r[9].parse::<f64>().unwrap() > 0.0, "{r:?}");
     }
 }

@@ -67,7 +67,7 @@ fn sweep_with(heights: &str, flag: &str, text: &str) -> (String, Vec<Vec<String>
     let table = run.ok().to_string();
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(
-        text.starts_with("height_m,perturbation,planned,success,fell_at_s,contact_losses,lost_s,"),
+        text.starts_with("height_m,perturbation,planned,success,fell_at_s,contact_losses,lost_s,waited_s,"),
         "{text}"
     );
     let rows = text
@@ -88,10 +88,10 @@ fn plan_settings_reach_every_plan_of_the_sweep() {
     for r in &rows {
         assert_eq!(r[2], "false", "{r:?}");
         assert!(
-            r[9].starts_with("not planned:") && r[9].contains("margin 0.080"),
+            r[10].starts_with("not planned:") && r[10].contains("margin 0.080"),
             "{r:?}"
         );
-        assert_eq!(r[8], "0.00", "nothing simulated: {r:?}");
+        assert_eq!(r[9], "0.00", "nothing simulated: {r:?}");
     }
 }
 

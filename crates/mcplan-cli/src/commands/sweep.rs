@@ -56,6 +56,8 @@ struct Row {
     contact_losses: usize,
     /// Total time planned supports were absent (s).
     lost: f64,
+    /// Total time the plan's clock waited for late landings (s).
+    waited: f64,
     unplanned: usize,
     real_time_factor: f64,
     note: String,
@@ -209,6 +211,7 @@ fn execute(
         fell: None,
         contact_losses: 0,
         lost: 0.0,
+        waited: 0.0,
         unplanned: 0,
         real_time_factor: 0.0,
         note: String::new(),
@@ -221,6 +224,7 @@ fn execute(
                 row.fell = r.fell.as_ref().map(|f| f.time);
                 row.contact_losses = r.contact_losses.len();
                 row.lost = time_lost(&r.contact_losses);
+                row.waited = r.landing_waits.iter().fold(0.0, |a, w| a + w.duration);
                 row.unplanned = r.unplanned_contacts.len();
                 row.real_time_factor = r.real_time_factor;
                 row.note = r.outcome;
@@ -234,12 +238,12 @@ fn execute(
 
 fn to_csv(rows: &[Row]) -> String {
     let mut t = String::from(
-        "height_m,perturbation,planned,success,fell_at_s,contact_losses,lost_s,unplanned_contacts,real_time_factor,note\n",
+        "height_m,perturbation,planned,success,fell_at_s,contact_losses,lost_s,waited_s,unplanned_contacts,real_time_factor,note\n",
     );
     for r in rows {
         let _ = writeln!(
             t,
-            "{},{},{},{},{},{},{:.2},{},{:.2},{}",
+            "{},{},{},{},{},{},{:.2},{:.2},{},{:.2},{}",
             r.height,
             r.perturbation,
             r.planned,
@@ -247,6 +251,7 @@ fn to_csv(rows: &[Row]) -> String {
             r.fell.map(|t| format!("{t:.2}")).unwrap_or_default(),
             r.contact_losses,
             r.lost,
+            r.waited,
             r.unplanned,
             r.real_time_factor,
             r.note
@@ -260,13 +265,13 @@ fn table(rows: &[Row]) -> String {
     let mut t = format!("{ok} of {} cases succeed\n", rows.len());
     let _ = writeln!(
         t,
-        "{:>7}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>8} {:>10} {:>6}  outcome",
-        "height", "executed", "planned", "success", "fell (s)", "losses", "lost (s)", "unplanned", "RTF"
+        "{:>7}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>8} {:>10} {:>10} {:>6}  outcome",
+        "height", "executed", "planned", "success", "fell (s)", "losses", "lost (s)", "waited (s)", "unplanned", "RTF"
     );
     for r in rows {
         let _ = writeln!(
             t,
-            "{:>7.3}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>8.1} {:>10} {:>6.1}  {}",
+            "{:>7.3}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>8.1} {:>10.1} {:>10} {:>6.1}  {}",
             r.height,
             r.perturbation,
             r.planned,
@@ -274,6 +279,7 @@ fn table(rows: &[Row]) -> String {
             r.fell.map(|t| format!("{t:.1}")).unwrap_or_else(|| "-".into()),
             r.contact_losses,
             r.lost,
+            r.waited,
             r.unplanned,
             r.real_time_factor,
             r.note
