@@ -92,7 +92,8 @@ pub struct SimulationReport {
     pub settings: SimulationSettings,
     /// Planned motion duration (s).
     pub motion_duration: f64,
-    /// Simulated time (s): motion plus settling, or less if it fell.
+    /// Simulated time (s): the motion, the plan's waits for late landings and the settling,
+    /// or less if it fell.
     pub simulated_time: f64,
     /// Climb succeeded: not fallen, and at the end supported by the obstacle alone (no
     /// ground contact) with the base above the obstacle's top.
