@@ -40,9 +40,9 @@
 //! without; the right hand no longer lifts when the left knee does. Over the twelve cases of
 //! `mcplan sweep` that end on the box, 41 s lost against 47 s without. Without the preload,
 //! 1.0 / 0.7 / 1.0 s but 69 s over the sweep. With the meshes and an 8 N preload: nothing lost
-//! at the three heights. With the press fading over 1 s the forearm rocks again (1.4 / 0.8 / 3.0 s);
-//! over 10 s, 3.4 / 0.7 / 12.9 s; never fading, 1.3 / 0.9 / 2.2 s but 61 s lost with the robot
-//! started 5 cm nearer the box. Pressing below 70 % of the recent load (7.5 s at 0.275 m) and
+//! at the three heights. With the press fading over 1 s the forearm rocks again
+//! (1.4 / 0.8 / 3.0 s); over 10 s, 3.4 / 0.7 / 12.9 s; never fading, 1.3 / 0.9 / 2.2 s but 61 s
+//! lost with the robot started 5 cm nearer the box. Pressing below 70 % of the recent load (7.5 s at 0.275 m) and
 //! a two-sided loop towards the minimum-norm shares of the weight (88 s; the 0.31 m climb
 //! falls) were worse.
 
@@ -236,8 +236,9 @@ impl ContactSeeking {
             return;
         }
         // One least squares over the supports' joints, two right-hand sides (seeking, press):
-        // the moved supports go along −n at their speeds, the others stay where they are (a forearm lifted at its elbow turns
-        // about its hand, which the joints of its own chain alone cannot do).
+        // the moved supports go along −n at their speeds, the others stay where they are (a
+        // forearm lifted at its elbow turns about its hand, which the joints of its own chain
+        // alone cannot do).
         self.joints.clear();
         self.joints
             .extend((0..self.planned.len()).filter(|&j| self.planned[j] && !passive[j]));

@@ -29,13 +29,14 @@ pub struct LandingWait {
     pub touched: bool,
 }
 
-/// A planned landing: a support (robot contact index) and its plan time.
+/// A planned landing: a support (robot contact index), its plan time, how long the clock
+/// has waited for it, and once resolved when the wait ended and whether it touched.
 #[derive(Clone, Copy, Debug)]
 struct Landing {
     support: usize,
     time: f64,
     waited: f64,
-    resolved: bool,
+    resolved: Option<(f64, bool)>,
 }
 
 /// The plan's clock.
@@ -44,13 +45,10 @@ pub(crate) struct PlanClock {
     dt: f64,
     /// Ticks the clock has advanced: the plan time is `ticks × dt`, exact on the tick grid.
     ticks: u64,
-    /// Ticks the clock stood.
-    held: u64,
     max_wait: f64,
     landings: Vec<Landing>,
     /// Per wait tick run: the plan time it stood at and for how long (s).
     holds: Vec<(f64, f64)>,
-    waits: Vec<(usize, LandingWait)>,
 }
 
 impl PlanClock {
@@ -68,7 +66,7 @@ impl PlanClock {
                         support: k,
                         time: p[0],
                         waited: 0.0,
-                        resolved: false,
+                        resolved: None,
                     });
                 }
             }
@@ -77,11 +75,9 @@ impl PlanClock {
         Self {
             dt,
             ticks: 0,
-            held: 0,
             max_wait,
             landings,
             holds: Vec::new(),
-            waits: Vec::new(),
         }
     }
 
@@ -100,35 +96,22 @@ impl PlanClock {
     pub(crate) fn advance(&mut self, now: f64, touching: impl Fn(usize) -> bool) {
         let tau = self.time();
         let mut hold = false;
-        for (i, l) in self.landings.iter_mut().enumerate() {
+        for l in self.landings.iter_mut() {
             if l.time > tau {
                 break;
             }
-            if l.resolved {
+            if l.resolved.is_some() {
                 continue;
             }
             let touched = touching(l.support);
             if touched || l.waited >= self.max_wait - 1e-12 {
-                l.resolved = true;
-                if l.waited > 0.0 {
-                    self.waits.push((
-                        i,
-                        LandingWait {
-                            contact: String::new(),
-                            planned: l.time,
-                            start: now - l.waited,
-                            duration: l.waited,
-                            touched,
-                        },
-                    ));
-                }
+                l.resolved = Some((now, touched));
             } else {
                 l.waited += self.dt;
                 hold = true;
             }
         }
         if hold {
-            self.held += 1;
             match self.holds.last_mut() {
                 Some((t, d)) if *t == tau => *d += self.dt,
                 _ => self.holds.push((tau, self.dt)),
@@ -156,25 +139,24 @@ impl PlanClock {
     }
 
     /// The waits, with each contact named by `name(support)`, in the order they ended; a
-    /// wait still running is listed as not touched.
+    /// wait still running at `now` is listed as not touched.
     pub(crate) fn waits(&self, now: f64, name: impl Fn(usize) -> String) -> Vec<LandingWait> {
         let mut out: Vec<LandingWait> = self
-            .waits
+            .landings
             .iter()
-            .map(|(i, w)| LandingWait {
-                contact: name(self.landings[*i].support),
-                ..w.clone()
+            .filter(|l| l.waited > 0.0)
+            .map(|l| {
+                let (end, touched) = l.resolved.unwrap_or((now, false));
+                LandingWait {
+                    contact: name(l.support),
+                    planned: l.time,
+                    start: end - l.waited,
+                    duration: l.waited,
+                    touched,
+                }
             })
             .collect();
-        for l in self.landings.iter().filter(|l| !l.resolved && l.waited > 0.0) {
-            out.push(LandingWait {
-                contact: name(l.support),
-                planned: l.time,
-                start: now - l.waited,
-                duration: l.waited,
-                touched: false,
-            });
-        }
+        out.sort_by(|a, b| (a.start + a.duration).total_cmp(&(b.start + b.duration)));
         out
     }
 }

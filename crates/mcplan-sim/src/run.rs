@@ -177,6 +177,7 @@ fn run(
     let settle_steps = (settings.settle_time / dt).round() as u64;
     let mut motion_end: Option<u64> = None;
     let mut touching = vec![false; robot.contacts.len()];
+    let mut support_force = vec![0.0; robot.contacts.len()];
     let plot_every = ((1.0 / settings.plot_rate_hz) / dt).round().max(1.0) as u64;
 
     let mut q = q0.clone();
@@ -280,20 +281,11 @@ fn run(
             seeking.clear();
             for (k, phases) in supports.iter().enumerate() {
                 if supported_at(phases, tr, motion.duration) {
-                    // Named contacts past the contact points are links.
-                    let mut touching = false;
-                    let mut force = 0.0;
-                    for (&(c, _), e) in named.iter().zip(&contacts) {
-                        if sole.get(c) == Some(&k) {
-                            touching = true;
-                            force += e.normal_force;
-                        }
-                    }
                     seeking.push(SeekSupport {
                         frame: robot.contacts[k].frame,
                         normal: Vec3::z(),
-                        touching,
-                        force,
+                        touching: touching[k],
+                        force: support_force[k],
                         point: robot.contacts[k].kind == mcplan_robot::ContactKind::Point,
                     });
                 }
@@ -389,10 +381,15 @@ fn run(
                 log.touch(namer.contact_name(c), surface, te, dt);
             }
         }
+        // Per support (a toe's is its sole's; named contacts past the contact points are
+        // links): touching, and the normal force on it, for the clock now and the seeking at
+        // the next tick.
         touching.fill(false);
-        for &(c, _) in &named {
+        support_force.fill(0.0);
+        for (&(c, _), e) in named.iter().zip(&contacts) {
             if let Some(&k) = sole.get(c) {
                 touching[k] = true;
+                support_force[k] += e.normal_force;
             }
         }
         clock.advance(engine.time(), |k| touching[k]);

@@ -148,8 +148,9 @@ fn the_plan_waits_for_a_late_landing_and_then_goes_on() {
 }
 
 /// Load holding, on the kinematics alone: a touching hand whose force drops to an eighth of
-/// what it carried, or that carries nothing, is pressed down at `gain × (½ F_recent − F)` (capped), while the other hand
-/// and the soles stay where they are; a steady or rising force presses nothing.
+/// what it carried, or that carries nothing, is pressed down at `gain × (½ F_recent − F)`
+/// (capped), while the other hand and the soles stay where they are; a steady or rising force
+/// presses nothing.
 #[test]
 fn load_holding_presses_an_unloading_hand_in_and_holds_the_rest() {
     use mcplan_sim::contact_seeking::{ContactSeeking, LOAD_TIME, MAX_PRESS_SPEED, PRELOAD, SeekSupport};
