@@ -66,6 +66,16 @@ fn home_posture_held_for_five_seconds_stands_on_both_feet() {
     assert!(e.to_string().contains("0 configurations"), "{e}");
     r.write_configurations_csv(&robot.model, &mut csv).unwrap();
     assert_eq!(String::from_utf8(csv).unwrap().lines().count(), r.series.time.len() + 1);
+    // The contact forces likewise.
+    let mut forces = Vec::new();
+    let e = back.write_contact_forces_csv(&mut forces).unwrap_err();
+    assert!(e.to_string().contains("0 force samples"), "{e}");
+    assert!(forces.is_empty());
+    r.write_contact_forces_csv(&mut forces).unwrap();
+    assert_eq!(
+        String::from_utf8(forces).unwrap().lines().count(),
+        r.series.time.len() + 1
+    );
 }
 
 #[test]
