@@ -4,6 +4,7 @@
 
 mod util;
 
+use mcplan_robot::ModelConfiguration;
 use std::path::PathBuf;
 
 use mcplan_model::{Data, forward_kinematics};

@@ -1,6 +1,7 @@
 //! The named, serialisable form of an IK problem (DESIGN.md §3) and its result, resolved against
 //! a [`Robot`] into ids. Reading files is the caller's job; this module parses text.
 
+use mcplan_robot::ModelConfiguration;
 use std::collections::BTreeMap;
 
 use mcplan_geometry::{CollisionModel, ShapeRef};

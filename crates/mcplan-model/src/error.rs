@@ -122,3 +122,14 @@ pub(crate) fn some_names<'a>(names: impl Iterator<Item = &'a str>) -> String {
     }
     s
 }
+
+impl From<mcplan_math::MathError> for ModelError {
+    fn from(e: mcplan_math::MathError) -> Self {
+        match e {
+            mcplan_math::MathError::NonUnitQuaternion(q) => Self::NonUnitQuaternion(q),
+            mcplan_math::MathError::NonFinite(what) => Self::NonFinite(what),
+            // `MathError` is non-exhaustive: a new kind keeps its own message.
+            other => Self::NonFinite(other.to_string()),
+        }
+    }
+}

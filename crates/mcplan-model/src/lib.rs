@@ -22,7 +22,6 @@ pub mod configuration;
 mod data;
 mod error;
 mod kinematics;
-pub mod math;
 mod model;
 pub mod shape;
 pub mod testing;
@@ -31,6 +30,8 @@ mod urdf;
 pub use data::Data;
 pub use error::ModelError;
 pub use kinematics::{Kinematics, forward_kinematics};
+/// The math vocabulary (`mcplan-math`), re-exported for the crates above the model.
+pub use mcplan_math as math;
 pub use model::{
     Body, BodyId, Frame, FrameId, FrameKind, GRAVITY, Inertia, Joint, JointId, JointKind, Model, RootJoint,
 };

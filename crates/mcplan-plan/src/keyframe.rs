@@ -8,6 +8,7 @@
 //! certified: CoM inside the support polygon, a static equilibrium with Coulomb friction, no
 //! penetration of the obstacles. A state with no such solution is skipped with its reason.
 
+use mcplan_robot::ModelConfiguration;
 use std::time::Instant;
 
 use mcplan_geometry::{CollisionModel, ShapeRef, proximity};

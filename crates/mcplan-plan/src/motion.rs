@@ -26,6 +26,7 @@ use mcplan_ik::{Axes, ComPolygon, IkConstraints, IkProblem, IkSolver, Task, Task
 use mcplan_model::configuration::{base_pose, set_base_pose};
 use mcplan_model::math::Vec3;
 use mcplan_model::{BodyId, Data, JointId, Model, forward_kinematics};
+use mcplan_robot::ModelConfiguration;
 use mcplan_robot::Robot;
 use mcplan_scene::Scene;
 use mcplan_stability::{EllipseFit, PhaseLimits, SupportEllipse, contact_stability};

@@ -4,6 +4,7 @@ use mcplan_geometry::{CollisionModel, ObstacleId, RobotShapeId, ShapeRef, proxim
 use mcplan_model::{Data, forward_kinematics};
 use mcplan_plan::keyframe::PENETRATION_TOLERANCE;
 use mcplan_plan::{ContactSequence, KeyFramePlanner, KeyFrameSettings, KeyFrameStatus, retarget};
+use mcplan_robot::ModelConfiguration;
 use mcplan_scene::Scene;
 use mcplan_stability::SupportPolygon;
 use nalgebra::Vector2;

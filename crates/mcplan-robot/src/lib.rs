@@ -17,7 +17,7 @@ mod profile;
 mod robot;
 
 pub use builtin::{BUILTIN_ROBOTS, builtin, builtin_sources};
-pub use configuration::{BasePose, Configuration, QUATERNION_TOLERANCE};
+pub use configuration::{BasePose, Configuration, ModelConfiguration, QUATERNION_TOLERANCE};
 pub use error::RobotError;
 pub use profile::{
     ChainSpec, CollisionRepresentation, ContactKind, ContactPointSpec, HomePosture, Landmarks, RobotProfile,

@@ -1,6 +1,7 @@
 //! Named configurations: names checked, quaternions checked, round trip with dense q.
 
 use mcplan_model::testing::{SplitMix64, random_configuration};
+use mcplan_robot::ModelConfiguration;
 use mcplan_robot::{BasePose, Configuration, builtin};
 
 #[test]

@@ -1,7 +1,7 @@
 //! Cuboid obstacles.
 
-use mcplan_model::math::{Iso3, Real, Vec3};
-use mcplan_model::shape::Geometry;
+use mcplan_math::geometry::Geometry;
+use mcplan_math::{Iso3, Real, Vec3};
 use nalgebra::{Point3, Rotation3, Translation3};
 use serde::{Deserialize, Serialize};
 

@@ -2,7 +2,7 @@
 
 use std::str::FromStr;
 
-use mcplan_model::math::{Iso3, Real, Vec3};
+use mcplan_math::{Iso3, Real, Vec3};
 use nalgebra::{Rotation3, Translation3};
 use serde::{Deserialize, Serialize};
 

@@ -1,7 +1,7 @@
 //! Horizontal contact surfaces: the unbounded ground plane and the (possibly yawed)
 //! rectangular tops of obstacles.
 
-use mcplan_model::math::{Iso3, Real, Vec3};
+use mcplan_math::{Iso3, Real, Vec3};
 use nalgebra::{Rotation3, Translation3};
 use serde::{Deserialize, Serialize};
 

@@ -166,7 +166,7 @@ fn obstacle_frame_and_shape() {
     assert_eq!(o.half_extents(), Vector3::new(1.0, 0.1, 0.5));
     assert_eq!(
         o.geometry(),
-        mcplan_model::shape::Geometry::Box {
+        mcplan_math::geometry::Geometry::Box {
             half_extents: Vector3::new(1.0, 0.1, 0.5)
         }
     );

@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use mcplan_robot::{BasePose, Configuration};
+use mcplan_math::pose::{BasePose, Configuration, QUATERNION_TOLERANCE};
 use serde::{Deserialize, Serialize};
 
 /// Where a state is: on the ground, mixed (ground and obstacle), on the obstacle.
@@ -160,7 +160,7 @@ impl ContactSequence {
                 }
                 if let Some(q) = c.quaternion_xyzw {
                     let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-                    if !n.is_finite() || (n - 1.0).abs() > mcplan_robot::QUATERNION_TOLERANCE {
+                    if !n.is_finite() || (n - 1.0).abs() > QUATERNION_TOLERANCE {
                         return bad(format!(
                             "state {i}: contact {:?} quaternion is not unit (norm {n})",
                             c.name

@@ -20,7 +20,7 @@
 //! the surface's inward normal at `speed` while the supports that touch stay where they are,
 //! and integrates it into offsets of the joint references. Offsets stay while every support
 //! touches; those of joints no planned support uses fade over
-//! [`RELEASE_TIME`](crate::com_feedback::RELEASE_TIME).
+//! [`RELEASE_TIME`].
 //!
 //! **Load holding.** Seeking acts once a support has lifted; a rocking robot lifts a forearm
 //! within a tenth of a second of unloading it, and the support is lost before the seeking

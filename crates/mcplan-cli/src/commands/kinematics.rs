@@ -1,5 +1,6 @@
 //! `mcplan kinematics --robot ROBOT --config C.json [--frames a,b,…]`.
 
+use mcplan_robot::ModelConfiguration;
 use std::path::Path;
 
 use anyhow::{Result, bail};
