@@ -45,8 +45,35 @@ pub fn read_simulation_settings(path: Option<&Path>) -> Result<mcplan_sim::Simul
 
 /// A robot from a built-in name (`coman`, `coman29`) or a profile path.
 pub fn load_robot(spec: &str) -> Result<Robot> {
-    if builtin_sources(spec).is_some() {
-        return Ok(builtin(spec)?);
+    Ok(load_robot_sourced(spec)?.value)
+}
+
+/// A value read from an input, and the SHA-256 of what it was read from (its provenance).
+pub struct Sourced<T> {
+    /// The value.
+    pub value: T,
+    /// Lower-case hex SHA-256 of the input's bytes.
+    pub sha256: String,
+}
+
+/// Lower-case hex SHA-256 of `parts`, each followed by a NUL byte.
+pub fn sha256(parts: &[&[u8]]) -> String {
+    use sha2::Digest as _;
+    let mut hasher = sha2::Sha256::new();
+    for p in parts {
+        hasher.update(p);
+        hasher.update([0u8]);
+    }
+    hasher.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// [`load_robot`], with the hash of its profile and URDF texts (meshes not included).
+pub fn load_robot_sourced(spec: &str) -> Result<Sourced<Robot>> {
+    if let Some((profile, urdf)) = builtin_sources(spec) {
+        return Ok(Sourced {
+            value: builtin(spec)?,
+            sha256: sha256(&[profile.as_bytes(), urdf.as_bytes()]),
+        });
     }
     let path = Path::new(spec);
     if !path.exists() && !spec.contains('/') && !spec.ends_with(".toml") {
@@ -59,14 +86,16 @@ pub fn load_robot(spec: &str) -> Result<Robot> {
     let exact = profile.exact_collision_urdf.clone();
     let robot = Robot::new(profile, &urdf, Some(&mut mesh_loader(&urdf_path)))
         .with_context(|| format!("in {}", urdf_path.display()))?;
+    let sha256 = sha256(&[text.as_bytes(), urdf.as_bytes()]);
     let Some(exact) = exact else {
-        return Ok(robot);
+        return Ok(Sourced { value: robot, sha256 });
     };
     let exact_path = dir.join(&exact);
     let exact_urdf = read_text(&exact_path)?;
-    robot
+    let value = robot
         .with_exact_geometry(&exact_urdf, &mut mesh_loader(&exact_path))
-        .with_context(|| format!("in {}", exact_path.display()))
+        .with_context(|| format!("in {}", exact_path.display()))?;
+    Ok(Sourced { value, sha256 })
 }
 
 /// Reads the meshes a URDF at `urdf_path` names.
@@ -98,8 +127,16 @@ fn resolve_mesh(urdf_dir: &Path, name: &str) -> PathBuf {
 
 /// A built-in scene name or a scene TOML path.
 pub fn load_scene(spec: &str) -> Result<mcplan_scene::Scene> {
-    if let Some(s) = mcplan_scene::builtin(spec) {
-        return Ok(s);
+    Ok(load_scene_sourced(spec)?.value)
+}
+
+/// [`load_scene`], with the hash of its TOML text.
+pub fn load_scene_sourced(spec: &str) -> Result<Sourced<mcplan_scene::Scene>> {
+    if let (Some(value), Some(text)) = (mcplan_scene::builtin(spec), mcplan_scene::builtin_source(spec)) {
+        return Ok(Sourced {
+            value,
+            sha256: sha256(&[text.as_bytes()]),
+        });
     }
     let path = Path::new(spec);
     if !path.exists() && !spec.contains('/') && !spec.ends_with(".toml") {
@@ -109,7 +146,11 @@ pub fn load_scene(spec: &str) -> Result<mcplan_scene::Scene> {
         );
     }
     let text = read_text(path)?;
-    mcplan_scene::Scene::from_toml(&text).with_context(|| format!("{}", path.display()))
+    let value = mcplan_scene::Scene::from_toml(&text).with_context(|| format!("{}", path.display()))?;
+    Ok(Sourced {
+        value,
+        sha256: sha256(&[text.as_bytes()]),
+    })
 }
 
 /// A shipped mapping name or a mapping TOML path.
@@ -127,4 +168,12 @@ pub fn load_mapping(spec: &str) -> Result<mcplan_mocap::MappingProfile> {
     }
     let text = read_text(path)?;
     mcplan_mocap::MappingProfile::from_toml(&text).with_context(|| format!("{}", path.display()))
+}
+
+/// The text of a mapping named as `load_mapping` takes it (for its provenance).
+pub fn mapping_source(spec: &str) -> Result<String> {
+    if let Some((_, text)) = mcplan_mocap::BUILTIN_MAPPINGS.iter().find(|(n, _)| *n == spec) {
+        return Ok(text.to_string());
+    }
+    read_text(Path::new(spec))
 }

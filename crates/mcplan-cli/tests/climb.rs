@@ -246,11 +246,23 @@ fn the_default_climb_writes_its_plan_folder_and_honours_the_stopping_flags() {
             "support_margin",
             "equilibrium",
             "cost_history",
-            "time_ms",
         ] {
             assert!(state.get(key).is_some(), "keyframes.json state lacks {key}");
         }
+        // Wall times are timings.json's alone, so the artifacts depend only on their inputs.
+        assert!(state.get("time_ms").is_none(), "{state}");
     }
+    assert_eq!(k["schema_version"], "1.0");
+    let timings: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("timings.json")).unwrap()).unwrap();
+    let state_times = timings["plan"]["keyframe_states_ms"].as_array().unwrap();
+    assert_eq!(state_times.len(), 8, "{timings}");
+    assert!(state_times.iter().all(|t| t.as_f64().unwrap() > 0.0), "{timings}");
+    assert!(timings["plan"]["motion_ms"].as_f64().unwrap() > 0.0, "{timings}");
+    assert!(
+        summary.get("total_ms").is_none() && summary.get("stages_ms").is_none(),
+        "{summary}"
+    );
     assert!(out.join("contact_sequence.json").exists());
     // Demonstration to executed motion: the motion, its samples, validation and simulation.
     let motion =
@@ -268,7 +280,11 @@ fn the_default_climb_writes_its_plan_folder_and_honours_the_stopping_flags() {
     );
     let transitions: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("transitions.json")).unwrap()).unwrap();
-    assert!(!transitions.as_array().unwrap().is_empty());
+    assert_eq!(transitions["schema_version"], "1.0");
+    let moves = transitions["transitions"].as_array().unwrap();
+    assert!(!moves.is_empty());
+    let move_count: usize = moves.iter().map(|t| t["moves"].as_array().unwrap().len()).sum();
+    assert_eq!(timings["plan"]["moves_ms"].as_array().unwrap().len(), move_count);
     assert_eq!(summary["validation"]["rate_hz"], 100.0);
     assert!(
         summary["validation"]["min_com_margin"]["value"].as_f64().unwrap() > 0.0,

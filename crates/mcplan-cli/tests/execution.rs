@@ -14,10 +14,10 @@ fn check(scene_name: &str) {
     let out = s.path("plan");
     let run = s.run(&["climb", "--json", "--scene", scene_name, "--out", out.to_str().unwrap()]);
     let summary: serde_json::Value = serde_json::from_str(run.ok()).unwrap();
-    assert!(
-        summary["simulation"]["real_time_factor"].as_f64().unwrap() > 0.0,
-        "{summary}"
-    );
+    assert_eq!(summary["simulation"]["success"], true, "{summary}");
+    let timings: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("timings.json")).unwrap()).unwrap();
+    assert!(timings["real_time_factor"].as_f64().unwrap() > 0.0, "{timings}");
     for file in [
         "simulation.json",
         "simulation.svg",
@@ -105,20 +105,21 @@ fn a_box_five_centimetres_higher_than_planned_is_reported_honestly() {
     let table = run.ok();
     assert!(table.contains("box +50 mm") && table.contains("as planned"), "{table}");
     let text = std::fs::read_to_string(&csv).unwrap();
-    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let rows = util::csv_rows(&text);
     assert_eq!(rows.len(), 2, "{text}");
     for r in &rows {
-        assert_eq!(r.len(), 11, "{r:?}");
-        assert_eq!(r[2], "true", "planned: {r:?}");
+        assert_eq!(r.len(), 12, "{r:?}");
+        assert_eq!(r["planned"], "true", "planned: {r:?}");
+        assert_eq!(r["validated"], "true", "validated: {r:?}");
         // Whatever happens, it is said consistently: success, or a fall time or a reason.
-        let success = r[3] == "true";
-        assert!(success || !r[4].is_empty() || !r[10].is_empty(), "{r:?}");
+        let success = r["success"] == "true";
+        assert!(success || !r["fell_at_s"].is_empty() || !r["note"].is_empty(), "{r:?}");
         // Time lost exactly when something was lost.
-        let (losses, lost): (usize, f64) = (r[5].parse().unwrap(), r[6].parse().unwrap());
+        let (losses, lost): (usize, f64) = (r["contact_losses"].parse().unwrap(), r["lost_s"].parse().unwrap());
         assert_eq!(losses == 0, lost == 0.0, "{r:?}");
         // The plan's clock waits at most a second per landing.
-        let waited: f64 = r[7].parse().unwrap();
+        let waited: f64 = r["waited_s"].parse().unwrap();
         assert!(waited >= 0.0 && waited.is_finite(), "{r:?}");
-        assert!(r[9].parse::<f64>().unwrap() > 0.0, "{r:?}");
+        assert!(r["real_time_factor"].parse::<f64>().unwrap() > 0.0, "{r:?}");
     }
 }

@@ -29,6 +29,7 @@ fn hold_home(seconds: f64) -> Motion {
     };
     let duration = trajectory.duration();
     Motion {
+        schema_version: Default::default(),
         robot: "coman".into(),
         duration,
         initial_configuration: NamedConfiguration {

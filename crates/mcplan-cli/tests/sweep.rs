@@ -49,7 +49,7 @@ fn malformed_sweeps_are_one_line_errors() {
 
 /// `mcplan sweep` of the unperturbed cases at `heights` with a settings file (`flag`, JSON
 /// `text`): the table and the CSV's rows.
-fn sweep_with(heights: &str, flag: &str, text: &str) -> (String, Vec<Vec<String>>) {
+fn sweep_with(heights: &str, flag: &str, text: &str) -> (String, Vec<std::collections::BTreeMap<String, String>>) {
     let s = Sandbox::new();
     let settings = s.write("settings.json", text);
     let csv = s.path("sweep.csv");
@@ -67,15 +67,10 @@ fn sweep_with(heights: &str, flag: &str, text: &str) -> (String, Vec<Vec<String>
     let table = run.ok().to_string();
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(
-        text.starts_with("height_m,perturbation,planned,success,fell_at_s,contact_losses,lost_s,waited_s,"),
+        text.starts_with("height_m,perturbation,planned,validated,success,fell_at_s,contact_losses,lost_s,waited_s,"),
         "{text}"
     );
-    let rows = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(str::to_string).collect())
-        .collect();
-    (table, rows)
+    (table, util::csv_rows(&text))
 }
 
 /// The plan settings reach the planner: a CoM margin no support of the climb has leaves every
@@ -86,12 +81,12 @@ fn plan_settings_reach_every_plan_of_the_sweep() {
     assert!(table.starts_with("0 of 2 cases succeed"), "{table}");
     assert_eq!(rows.len(), 2);
     for r in &rows {
-        assert_eq!(r[2], "false", "{r:?}");
+        assert_eq!(r["planned"], "false", "{r:?}");
         assert!(
-            r[10].starts_with("not planned:") && r[10].contains("margin 0.080"),
+            r["note"].starts_with("not planned:") && r["note"].contains("margin 0.080"),
             "{r:?}"
         );
-        assert_eq!(r[9], "0.00", "nothing simulated: {r:?}");
+        assert_eq!(r["real_time_factor"], "0.00", "nothing simulated: {r:?}");
     }
 }
 
@@ -104,8 +99,8 @@ fn simulation_settings_reach_every_case_of_the_sweep() {
     assert!(table.starts_with("0 of 1 cases succeed"), "{table}");
     assert_eq!(rows.len(), 1);
     let r = &rows[0];
-    assert_eq!(r[2], "true", "{r:?}");
-    let fell: f64 = r[4].parse().unwrap_or_else(|_| panic!("no fall time: {r:?}"));
+    assert_eq!(r["planned"], "true", "{r:?}");
+    let fell: f64 = r["fell_at_s"].parse().unwrap_or_else(|_| panic!("no fall time: {r:?}"));
     assert!((1.0..5.0).contains(&fell), "{r:?}");
-    assert!(r[6].parse::<f64>().unwrap() >= 0.0, "{r:?}");
+    assert!(r["lost_s"].parse::<f64>().unwrap() >= 0.0, "{r:?}");
 }

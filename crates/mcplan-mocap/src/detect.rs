@@ -772,6 +772,7 @@ pub fn detect(
         .fold(None, |m: Option<f64>, h| Some(m.map_or(h, |m| m.max(h))))
         .filter(|h| *h > 0.0);
     let sequence = ContactSequence {
+        schema_version: Default::default(),
         source: format!("{} recording", recording.format),
         description: format!(
             "detected from a {} recording with the {} mapping",

@@ -1,11 +1,12 @@
 //! The whole plan of the thesis climb (COMAN-23, 0.275 m box, the shipped demonstration),
-//! demonstration to trajectory, and each stage alone: retargeting, key-frames, transitions and
-//! motion with the trajectory, and the 100 Hz validation of the result.
+//! demonstration to validated trajectory through `mcplan_plan::plan` on one context and
+//! workspace, and each stage alone: retargeting, key-frames, transitions and motion with the
+//! trajectory, and the 100 Hz validation of the result.
 
 use divan::{Bencher, black_box};
 use mcplan_plan::{
-    ContactSequence, KeyFramePlanner, KeyFrameSettings, MotionPlanner, MotionSettings, ValidationSettings, retarget,
-    validate,
+    ContactSequence, KeyFrameSettings, MotionSettings, PlanSettings, PlanningContext, ValidationSettings, Workspace,
+    plan, plan_keyframes, plan_motion, retarget, validate,
 };
 
 const DEMO: &str = include_str!("../../../demos/climb_box.toml");
@@ -29,27 +30,38 @@ fn inputs() -> Inputs {
 }
 
 impl Inputs {
-    fn keyframes(&self) -> mcplan_plan::KeyFrames {
-        let seq = retarget(&self.demo, &self.robot, &self.scene).unwrap();
-        KeyFramePlanner::new(&self.robot, &self.scene, KeyFrameSettings::default())
-            .unwrap()
-            .plan(&seq)
-            .unwrap()
+    fn context(&self) -> PlanningContext<'_> {
+        PlanningContext::new(&self.robot, &self.scene).unwrap()
     }
 
-    fn motion(&self, keyframes: &mcplan_plan::KeyFrames) -> mcplan_plan::MotionPlan {
-        MotionPlanner::new(&self.robot, &self.scene, MotionSettings::default())
+    fn keyframes(&self, ctx: &PlanningContext, ws: &mut Workspace) -> mcplan_plan::KeyFrames {
+        let seq = retarget(&self.demo, &self.robot, &self.scene).unwrap();
+        plan_keyframes(ctx, ws, &seq, &KeyFrameSettings::default())
             .unwrap()
-            .plan(keyframes)
-            .unwrap()
+            .value
+    }
+
+    fn motion(&self, ctx: &PlanningContext, ws: &mut Workspace, k: &mcplan_plan::KeyFrames) -> mcplan_plan::MotionPlan {
+        plan_motion(ctx, ws, k, &MotionSettings::default()).unwrap().value
     }
 }
 
-/// Demonstration to trajectory: retarget, key-frames, transitions, motion, spline.
+/// Demonstration to validated trajectory: retarget, key-frames, transitions, motion, spline,
+/// validation, on a context and workspace made once.
 #[divan::bench(sample_count = 10)]
 fn whole_plan(bencher: Bencher) {
     let i = inputs();
-    bencher.bench_local(|| black_box(i.motion(&i.keyframes())));
+    let ctx = i.context();
+    let mut ws = Workspace::new(&i.robot.model);
+    let settings = PlanSettings::default();
+    bencher.bench_local(|| black_box(plan(&ctx, &mut ws, &i.demo, &settings).unwrap()));
+}
+
+/// The planning context (collision model, self-collision pairs) of the thesis climb.
+#[divan::bench(sample_count = 10)]
+fn context(bencher: Bencher) {
+    let i = inputs();
+    bencher.bench_local(|| black_box(i.context()));
 }
 
 #[divan::bench(sample_count = 20)]
@@ -61,14 +73,18 @@ fn stage_retarget(bencher: Bencher) {
 #[divan::bench(sample_count = 10)]
 fn stage_keyframes(bencher: Bencher) {
     let i = inputs();
-    bencher.bench_local(|| black_box(i.keyframes()));
+    let ctx = i.context();
+    let mut ws = Workspace::new(&i.robot.model);
+    bencher.bench_local(|| black_box(i.keyframes(&ctx, &mut ws)));
 }
 
 #[divan::bench(sample_count = 10)]
 fn stage_motion(bencher: Bencher) {
     let i = inputs();
-    let keyframes = i.keyframes();
-    let plan = i.motion(&keyframes);
+    let ctx = i.context();
+    let mut ws = Workspace::new(&i.robot.model);
+    let keyframes = i.keyframes(&ctx, &mut ws);
+    let plan = i.motion(&ctx, &mut ws, &keyframes);
     eprintln!(
         "motion: {} postures, {} IK solves, {} IK iterations, {:.1} s of trajectory",
         plan.motion.trajectory.waypoints.len(),
@@ -76,13 +92,15 @@ fn stage_motion(bencher: Bencher) {
         plan.ik_iterations,
         plan.motion.duration
     );
-    bencher.bench_local(|| black_box(i.motion(&keyframes)));
+    bencher.bench_local(|| black_box(i.motion(&ctx, &mut ws, &keyframes)));
 }
 
 #[divan::bench(sample_count = 5)]
 fn stage_validation_100hz(bencher: Bencher) {
     let i = inputs();
-    let plan = i.motion(&i.keyframes());
-    bencher
-        .bench_local(|| black_box(validate(&i.robot, &i.scene, &plan.motion, &ValidationSettings::default()).unwrap()));
+    let ctx = i.context();
+    let mut ws = Workspace::new(&i.robot.model);
+    let keyframes = i.keyframes(&ctx, &mut ws);
+    let plan = i.motion(&ctx, &mut ws, &keyframes);
+    bencher.bench_local(|| black_box(validate(&ctx, &mut ws, &plan.motion, &ValidationSettings::default()).unwrap()));
 }

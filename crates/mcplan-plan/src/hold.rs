@@ -12,7 +12,12 @@ use mcplan_stability::SupportPolygon;
 use nalgebra::{Rotation3, Translation3, Vector2};
 
 use crate::PlanError;
+use crate::context::tree_neighbours;
 use crate::keyframe::{KeyFrameContact, touch_points};
+
+/// Two holds of one contact point on one surface closer than this are the same contact (m): a
+/// support the motion keeps from one posture to the next, not a contact broken and made again.
+pub const SAME_CONTACT: f64 = 5e-3;
 
 /// A contact held on a surface: the point where it touches and, for surface contacts
 /// (feet), the contact frame's orientation.
@@ -48,11 +53,11 @@ impl HeldContact {
         })
     }
 
-    /// Same contact point on the same surface at the same place (within `tolerance`, m).
-    pub fn same_as(&self, other: &HeldContact, tolerance: f64) -> bool {
+    /// Same contact point on the same surface at the same place (within [`SAME_CONTACT`]).
+    pub fn same_as(&self, other: &HeldContact) -> bool {
         self.contact == other.contact
             && self.surface.name == other.surface.name
-            && (self.point - other.point).norm() <= tolerance
+            && (self.point - other.point).norm() <= SAME_CONTACT
     }
 
     /// Where the contact frame's origin is when the contact touches at `point`: the sphere's
@@ -125,10 +130,7 @@ pub fn contact_bodies(model: &Model, robot: &Robot, held: &[HeldContact]) -> Vec
     for h in held {
         let b = model.frame(robot.contact(h.contact).frame).body;
         for candidate in model.bodies.iter().enumerate().map(|(i, _)| BodyId(i)) {
-            let near = candidate == b
-                || model.bodies[b.0].parent == Some(candidate)
-                || model.bodies[candidate.0].parent == Some(b);
-            if near && !bodies.contains(&candidate) {
+            if tree_neighbours(model, b, candidate) && !bodies.contains(&candidate) {
                 bodies.push(candidate);
             }
         }
@@ -155,67 +157,6 @@ pub fn clearance_rows(cm: &CollisionModel, touching: &[BodyId], margin: f64, tou
 
 /// Distance kept between the shapes of mirror chains (m).
 pub const SELF_CLEARANCE: f64 = 0.0;
-
-/// Pairs of robot shapes the motion IK keeps apart (the thesis's internal collision avoidance
-/// for a select set of links): the shapes of mirror chains (shanks when kneeling, forearms
-/// when leaning), and the trunk against the limbs (a thigh against the waist when a knee is
-/// lifted high). Pairs on the same or neighbouring bodies, and pairs the model draws within
-/// 5 mm of each other in the home posture, are left out.
-pub fn self_collision_pairs(
-    robot: &Robot,
-    cm: &CollisionModel,
-    data: &mut mcplan_model::Data,
-    mirror: bool,
-    trunk: bool,
-) -> Result<Vec<(RobotShapeId, RobotShapeId)>, PlanError> {
-    let model = &robot.model;
-    let chain_of_body = |b: BodyId| {
-        robot
-            .chains
-            .iter()
-            .position(|c| c.joints.iter().any(|&j| model.joint_body(j) == b))
-    };
-    let kinds = |c: usize| {
-        robot.chains[c]
-            .contacts
-            .iter()
-            .map(|&k| robot.contact(k).kind)
-            .collect::<Vec<_>>()
-    };
-    let kin =
-        mcplan_model::forward_kinematics(model, data, &robot.home).map_err(|e| PlanError::Invalid(e.to_string()))?;
-    let shapes = cm.robot_shapes();
-    let mut pairs = Vec::new();
-    for a in 0..shapes.len() {
-        for b in a + 1..shapes.len() {
-            let (ba, bb) = (shapes[a].body, shapes[b].body);
-            let neighbours = ba == bb || model.bodies[ba.0].parent == Some(bb) || model.bodies[bb.0].parent == Some(ba);
-            let carries = |b: BodyId| {
-                robot
-                    .chains
-                    .iter()
-                    .flat_map(|c| &c.contacts)
-                    .any(|&k| model.frame(robot.contact(k).frame).body == b)
-            };
-            let wanted = match (chain_of_body(ba), chain_of_body(bb)) {
-                (Some(ca), Some(cb)) => mirror && ca != cb && kinds(ca) == kinds(cb) && carries(ba) && carries(bb),
-                (None, None) => false,
-                _ => trunk,
-            };
-            if neighbours || !wanted {
-                continue;
-            }
-            let (sa, sb) = (ShapeRef::Robot(RobotShapeId(a)), ShapeRef::Robot(RobotShapeId(b)));
-            let apart = mcplan_geometry::proximity(cm, &kin, sa, sb, 0.005)
-                .map_err(|e| PlanError::Invalid(e.to_string()))?
-                .is_none();
-            if apart {
-                pairs.push((RobotShapeId(a), RobotShapeId(b)));
-            }
-        }
-    }
-    Ok(pairs)
-}
 
 /// Clearance rows keeping each pair at least `margin` apart.
 pub fn self_clearance_rows(

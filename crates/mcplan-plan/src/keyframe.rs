@@ -11,12 +11,12 @@
 use mcplan_robot::ModelConfiguration;
 use std::time::Instant;
 
-use mcplan_geometry::{CollisionModel, ShapeRef, proximity};
-use mcplan_ik::{Clearance, IkConstraints, IkProblem, IkSolver, IkStatus, Task, TaskKind};
+use mcplan_geometry::{ShapeRef, proximity};
+use mcplan_ik::{Clearance, IkConstraints, IkProblem, IkSettings, IkStatus, Task, TaskKind};
 use mcplan_model::math::{Iso3, Vec3, quat_to_xyzw};
-use mcplan_model::{BodyId, Data, forward_kinematics};
+use mcplan_model::{BodyId, forward_kinematics};
 use mcplan_robot::{Configuration, ContactKind, Robot};
-use mcplan_scene::{Scene, Surface};
+use mcplan_scene::Surface;
 use mcplan_stability::{
     ContactForcePoint, ContactPhase, EquilibriumSettings, PhaseLimits, SupportPolygon, contact_stability,
     static_equilibrium,
@@ -24,7 +24,8 @@ use mcplan_stability::{
 use nalgebra::{DVector, Rotation3, Translation3, UnitQuaternion, Vector2};
 use serde::{Deserialize, Serialize};
 
-use crate::{ContactSequence, ContactState, PlanError};
+use crate::context::{PlanningContext, Workspace, tree_neighbours};
+use crate::{ContactSequence, ContactState, PlanError, Timed};
 
 /// How the new contacts are moved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -169,13 +170,17 @@ pub struct KeyFrame {
     pub iterations: usize,
     /// IK solves (cost evaluations).
     pub ik_solves: usize,
-    /// Wall time of this state (ms).
-    pub time_ms: f64,
 }
 
-/// All key-frames of a sequence.
+/// The format version of `keyframes.json`.
+pub type KeyFramesFormat = mcplan_model::math::FormatVersion<1, 0>;
+
+/// All key-frames of a sequence (`keyframes.json`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct KeyFrames {
+    /// The format version.
+    #[serde(default)]
+    pub schema_version: KeyFramesFormat,
     /// The settings used.
     pub settings: KeyFrameSettings,
     /// One per state.
@@ -208,74 +213,75 @@ struct Held {
     height_only: bool,
 }
 
-/// The reusable machinery: robot, scene, IK solver, collision model.
-pub struct KeyFramePlanner<'a> {
-    robot: &'a Robot,
-    scene: &'a Scene,
-    settings: KeyFrameSettings,
-    collisions: CollisionModel,
-    solver: IkSolver,
-    data: Data,
+/// The key-frame stage's IK settings: an unreachable new contact must not drag the kept ones:
+/// it degrades to soft, reaches as close as it can, and the optimiser's reach term then pulls
+/// its reference there (the thesis: "the QP forces the solution to search only within the
+/// reachable reference").
+fn ik_settings() -> IkSettings {
+    IkSettings {
+        demote_unmet_hard: true,
+        ..IkSettings::default()
+    }
 }
 
-impl<'a> KeyFramePlanner<'a> {
-    /// A planner for `robot` in `scene`.
-    pub fn new(robot: &'a Robot, scene: &'a Scene, settings: KeyFrameSettings) -> Result<Self, PlanError> {
-        settings.validate()?;
-        let mut collisions = CollisionModel::from_model(&robot.model).map_err(|e| PlanError::Invalid(e.to_string()))?;
-        for o in &scene.obstacles {
-            collisions
-                .add_obstacle(&o.name, o.world_from_box(), &o.geometry())
-                .map_err(|e| PlanError::Invalid(format!("obstacle {:?}: {e}", o.name)))?;
+/// Key-frames for every state of `sequence` (already retargeted to the context's robot and
+/// scene), and the wall time of each state (ms).
+pub fn plan_keyframes(
+    ctx: &PlanningContext<'_>,
+    ws: &mut Workspace,
+    sequence: &ContactSequence,
+    settings: &KeyFrameSettings,
+) -> Result<Timed<KeyFrames>, PlanError> {
+    settings.validate()?;
+    let stage = KeyFrameStage {
+        ctx,
+        settings,
+        ik: ik_settings(),
+    };
+    let mut states = Vec::with_capacity(sequence.states.len());
+    let mut times_ms = Vec::with_capacity(sequence.states.len());
+    // The last stable key-frame: its posture and where its contacts are.
+    let mut last: Option<(DVector<f64>, Vec<Held>)> = None;
+    for (index, state) in sequence.states.iter().enumerate() {
+        let start = Instant::now();
+        let (frame, held, q) = stage.plan_state(ws, index, state, last.as_ref())?;
+        times_ms.push(start.elapsed().as_secs_f64() * 1e3);
+        if frame.status == KeyFrameStatus::Stable {
+            last = Some((q, held));
+        } else if index == 0 {
+            return Err(PlanError::Unstable(format!(
+                "the start state is not stable: {}",
+                frame.reason.clone().unwrap_or_default()
+            )));
         }
-        let mut solver = IkSolver::new(&robot.model);
-        // An unreachable new contact must not drag the kept ones: it degrades to soft, reaches as
-        // close as it can, and the optimiser's reach term then pulls its reference there (the
-        // thesis: "the QP forces the solution to search only within the reachable reference").
-        solver.settings.demote_unmet_hard = true;
-        let data = Data::new(&robot.model);
-        Ok(Self {
-            robot,
-            scene,
-            settings,
-            collisions,
-            solver,
-            data,
-        })
+        states.push(frame);
     }
-
-    /// Key-frames for every state of `sequence` (already retargeted to this robot and scene).
-    pub fn plan(&mut self, sequence: &ContactSequence) -> Result<KeyFrames, PlanError> {
-        let mut states = Vec::with_capacity(sequence.states.len());
-        // The last stable key-frame: its posture and where its contacts are.
-        let mut last: Option<(DVector<f64>, Vec<Held>)> = None;
-        for (index, state) in sequence.states.iter().enumerate() {
-            let start = Instant::now();
-            let (mut frame, held, q) = self.plan_state(index, state, last.as_ref())?;
-            frame.time_ms = start.elapsed().as_secs_f64() * 1e3;
-            if frame.status == KeyFrameStatus::Stable {
-                last = Some((q, held));
-            } else if index == 0 {
-                return Err(PlanError::Unstable(format!(
-                    "the start state is not stable: {}",
-                    frame.reason.clone().unwrap_or_default()
-                )));
-            }
-            states.push(frame);
-        }
-        Ok(KeyFrames {
-            settings: self.settings,
+    Ok(Timed {
+        value: KeyFrames {
+            schema_version: KeyFramesFormat::CURRENT,
+            settings: *settings,
             states,
-        })
-    }
+        },
+        times_ms,
+    })
+}
 
+/// The key-frame stage of one call: its context and settings.
+struct KeyFrameStage<'c, 'a> {
+    ctx: &'c PlanningContext<'a>,
+    settings: &'c KeyFrameSettings,
+    ik: IkSettings,
+}
+
+impl KeyFrameStage<'_, '_> {
     fn plan_state(
-        &mut self,
+        &self,
+        ws: &mut Workspace,
         index: usize,
         state: &ContactState,
         last: Option<&(DVector<f64>, Vec<Held>)>,
     ) -> Result<(KeyFrame, Vec<Held>, DVector<f64>), PlanError> {
-        let robot = self.robot;
+        let robot = self.ctx.robot;
         let model = &robot.model;
         // Resolve contacts: kept ones at the last key-frame's placement, new ones at the references.
         let mut held = Vec::with_capacity(state.contacts.len());
@@ -284,6 +290,7 @@ impl<'a> KeyFramePlanner<'a> {
                 .contact_id(&c.name)
                 .ok_or_else(|| PlanError::Invalid(format!("state {index}: unknown contact point {:?}", c.name)))?;
             let surface = self
+                .ctx
                 .scene
                 .surface(&c.surface)
                 .ok_or_else(|| PlanError::Invalid(format!("state {index}: unknown surface {:?}", c.surface)))?;
@@ -302,7 +309,7 @@ impl<'a> KeyFramePlanner<'a> {
                 (None, Some(q)) => mcplan_model::math::quat_from_xyzw(q, 1e-6)
                     .map(|u| u.to_rotation_matrix())
                     .unwrap_or_else(Rotation3::identity),
-                (None, None) => Rotation3::from_axis_angle(&Vec3::z_axis(), self.scene.start.yaw),
+                (None, None) => Rotation3::from_axis_angle(&Vec3::z_axis(), self.ctx.scene.start.yaw),
             };
             held.push(match kept {
                 Some(k) => Held {
@@ -361,7 +368,7 @@ impl<'a> KeyFramePlanner<'a> {
             (Some((q, _)), _) => q.clone(),
             (None, _) => {
                 let mut q = robot.home.clone();
-                let start = self.scene.world_from_start();
+                let start = self.ctx.scene.world_from_start();
                 let base = start * mcplan_model::configuration::base_pose(model, &q);
                 mcplan_model::configuration::set_base_pose(model, &mut q, &base);
                 q
@@ -376,7 +383,8 @@ impl<'a> KeyFramePlanner<'a> {
         }
 
         let mut eval = Evaluator {
-            planner: self,
+            stage: self,
+            ws,
             held: held.clone(),
             posture_ref,
             q: seed,
@@ -391,7 +399,7 @@ impl<'a> KeyFramePlanner<'a> {
             history.push(ls);
             (x0, 0)
         } else {
-            let method = eval.planner.settings.method;
+            let method = self.settings.method;
             match method {
                 Method::GradientDescent => gradient_descent(&mut eval, &free, x0, &mut history)?,
                 Method::Lbfgs => crate::lbfgs::minimise(&mut eval, &free, x0, &mut history)?,
@@ -408,13 +416,13 @@ impl<'a> KeyFramePlanner<'a> {
         let q = eval.q.clone();
         let mut held = eval.held.clone();
         // Contacts placed by the IK alone are where it put them (for the next states).
-        let kin = forward_kinematics(model, &mut self.data, &q).map_err(|e| PlanError::Invalid(e.to_string()))?;
+        let kin = forward_kinematics(model, &mut ws.data, &q).map_err(|e| PlanError::Invalid(e.to_string()))?;
         for h in held.iter_mut().filter(|h| h.height_only) {
             let cp = robot.contact(h.contact);
             let p = kin.world_from_frame(cp.frame).translation.vector;
             h.point = Vec3::new(p.x, p.y, h.surface.height);
         }
-        let mut frame = self.certify(index, &held, &q, ik_status)?;
+        let mut frame = self.certify(ws, index, &held, &q, ik_status)?;
         frame.cost_history = history;
         frame.iterations = iterations;
         frame.ik_solves = ik_solves;
@@ -423,15 +431,16 @@ impl<'a> KeyFramePlanner<'a> {
 
     /// Measures and certifies the posture `q` holding `held`.
     fn certify(
-        &mut self,
+        &self,
+        ws: &mut Workspace,
         index: usize,
         held: &[Held],
         q: &DVector<f64>,
         ik_status: IkStatus,
     ) -> Result<KeyFrame, PlanError> {
-        let robot = self.robot;
+        let robot = self.ctx.robot;
         let model = &robot.model;
-        let kin = forward_kinematics(model, &mut self.data, q).map_err(|e| PlanError::Invalid(e.to_string()))?;
+        let kin = forward_kinematics(model, &mut ws.data, q).map_err(|e| PlanError::Invalid(e.to_string()))?;
         let com = kin.com();
         let mut contacts = Vec::with_capacity(held.len());
         let mut support_points = Vec::new();
@@ -495,21 +504,19 @@ impl<'a> KeyFramePlanner<'a> {
         if !equilibrium.feasible {
             reasons.push("no contact forces inside the friction cones balance gravity".into());
         }
-        // Penetration of obstacles by any robot shape (touching contacts allowed to 3 mm).
-        for o in 0..self.collisions.obstacles().len() {
-            for s in 0..self.collisions.robot_shapes().len() {
-                let (a, b) = (
-                    ShapeRef::Robot(mcplan_geometry::RobotShapeId(s)),
-                    ShapeRef::Obstacle(mcplan_geometry::ObstacleId(o)),
-                );
-                if let Some(p) =
-                    proximity(&self.collisions, &kin, a, b, 0.0).map_err(|e| PlanError::Invalid(e.to_string()))?
+        // Penetration of the scene's obstacles (not the ground) by any robot shape (touching
+        // contacts allowed to 3 mm).
+        let cm = &self.ctx.collisions;
+        for o in self.ctx.scene_obstacles() {
+            for s in 0..cm.robot_shapes().len() {
+                let (a, b) = (ShapeRef::Robot(mcplan_geometry::RobotShapeId(s)), ShapeRef::Obstacle(o));
+                if let Some(p) = proximity(cm, &kin, a, b, 0.0).map_err(|e| PlanError::Invalid(e.to_string()))?
                     && p.distance < -PENETRATION_TOLERANCE
                 {
                     reasons.push(format!(
                         "{} penetrates {} by {:.1} mm",
-                        self.collisions.robot_shapes()[s].link,
-                        self.collisions.obstacles()[o].name,
+                        cm.robot_shapes()[s].link,
+                        cm.obstacles()[o.0].name,
                         -p.distance * 1e3
                     ));
                     break;
@@ -536,7 +543,6 @@ impl<'a> KeyFramePlanner<'a> {
             cost_history: Vec::new(),
             iterations: 0,
             ik_solves: 0,
-            time_ms: 0.0,
         })
     }
 }
@@ -581,8 +587,9 @@ pub const PENETRATION_TOLERANCE: f64 = 3e-3;
 pub const FREE_PENETRATION_TOLERANCE: f64 = 1e-3;
 
 /// Evaluates `Ls` and its thesis gradient at contact positions `x` by one warm-started IK solve.
-pub(crate) struct Evaluator<'p, 'a> {
-    planner: &'p mut KeyFramePlanner<'a>,
+pub(crate) struct Evaluator<'p, 'c, 'a> {
+    stage: &'p KeyFrameStage<'c, 'a>,
+    ws: &'p mut Workspace,
     held: Vec<Held>,
     posture_ref: DVector<f64>,
     /// The last IK solution (the next solve's seed).
@@ -591,13 +598,13 @@ pub(crate) struct Evaluator<'p, 'a> {
     pub(crate) last_status: IkStatus,
 }
 
-impl Evaluator<'_, '_> {
+impl Evaluator<'_, '_, '_> {
     /// `x` clamped to the bounds of each free contact's surface.
     pub(crate) fn clamp(&self, free: &[usize], x: &[f64]) -> Vec<f64> {
         let mut out = x.to_vec();
         for (k, &i) in free.iter().enumerate() {
             let s = &self.held[i].surface;
-            let radius = self.planner.robot.contact(self.held[i].contact).radius;
+            let radius = self.stage.ctx.robot.contact(self.held[i].contact).radius;
             let c = s.clamp_xy([x[2 * k], x[2 * k + 1]], crate::retarget::EDGE_MARGIN + radius);
             out[2 * k] = c[0];
             out[2 * k + 1] = c[1];
@@ -607,7 +614,7 @@ impl Evaluator<'_, '_> {
 
     /// The key-frame settings.
     pub(crate) fn settings(&self) -> KeyFrameSettings {
-        self.planner.settings
+        *self.stage.settings
     }
 
     /// One evaluation at contact positions `x` (x, y of each free contact): one warm-started IK
@@ -621,15 +628,15 @@ impl Evaluator<'_, '_> {
     /// the ρ term is a soft wall for optimisers without bounds. Unit Hessian for fixed Ŝ, R.
     pub(crate) fn evaluate(&mut self, free: &[usize], x: &[f64]) -> Result<(f64, Vec<f64>, f64), PlanError> {
         const WALL: f64 = 10.0;
-        let w = self.planner.settings.weight;
+        let w = self.stage.settings.weight;
         let clamped = self.clamp(free, x);
         for (k, &i) in free.iter().enumerate() {
             let height = self.held[i].surface.height;
             self.held[i].point = Vec3::new(clamped[2 * k], clamped[2 * k + 1], height);
         }
         self.solve_ik()?;
-        let robot = self.planner.robot;
-        let kin = forward_kinematics(&robot.model, &mut self.planner.data, &self.q)
+        let robot = self.stage.ctx.robot;
+        let kin = forward_kinematics(&robot.model, &mut self.ws.data, &self.q)
             .map_err(|e| PlanError::Invalid(e.to_string()))?;
         let (mut f, mut ls) = (0.0, 0.0);
         let mut grad = vec![0.0; x.len()];
@@ -639,7 +646,7 @@ impl Evaluator<'_, '_> {
             let s = supported_mass(robot, &kin, h.contact);
             let r = kin.world_from_frame(cp.frame).translation.vector;
             let mut d_s2 = 0.0;
-            let lambda = self.planner.settings.demonstration_weight;
+            let lambda = self.stage.settings.demonstration_weight;
             for a in 0..2 {
                 let xa = clamped[2 * k + a];
                 let (ds, dr, dc) = (xa - s[a], xa - r[a], x[2 * k + a] - xa);
@@ -654,10 +661,10 @@ impl Evaluator<'_, '_> {
     }
 
     fn solve_ik(&mut self) -> Result<(), PlanError> {
-        let planner = &mut *self.planner;
-        let robot = planner.robot;
+        let ctx = self.stage.ctx;
+        let robot = ctx.robot;
         let model = &robot.model;
-        let s = &planner.settings;
+        let s = self.stage.settings;
         let mut tasks = Vec::with_capacity(self.held.len() + 2);
         let mut support = Vec::new();
         let mut contact_bodies: Vec<BodyId> = Vec::new();
@@ -707,19 +714,16 @@ impl Evaluator<'_, '_> {
         tasks.push(Task::soft(TaskKind::Posture { target: posture }, s.posture_weight));
         let com_polygon = crate::hold::com_constraint(&polygon, s.com_margin);
         let mut clearance = Vec::new();
-        let cm = &planner.collisions;
+        let cm = &ctx.collisions;
         // Bodies carrying a contact, and their neighbours in the tree, touch the obstacle.
-        let near_contact = |b: BodyId| {
-            contact_bodies
-                .iter()
-                .any(|&c| c == b || model.bodies[c.0].parent == Some(b) || model.bodies[b.0].parent == Some(c))
-        };
+        let near_contact = |b: BodyId| contact_bodies.iter().any(|&c| tree_neighbours(model, c, b));
+        // The scene's obstacles only: the key-frames keep no clearance from the ground slab.
         for (k, shape) in cm.robot_shapes().iter().enumerate() {
             let in_contact = near_contact(shape.body);
-            for o in 0..cm.obstacles().len() {
+            for o in ctx.scene_obstacles() {
                 clearance.push(Clearance {
                     a: ShapeRef::Robot(mcplan_geometry::RobotShapeId(k)),
-                    b: ShapeRef::Obstacle(mcplan_geometry::ObstacleId(o)),
+                    b: ShapeRef::Obstacle(o),
                     // Bodies in contact touch the obstacle; the others keep clear of it.
                     margin: if in_contact {
                         -0.5 * PENETRATION_TOLERANCE
@@ -740,9 +744,9 @@ impl Evaluator<'_, '_> {
             tolerance: 1e-5,
             max_iterations: 100,
         };
-        let result = planner
-            .solver
-            .solve(model, Some(&planner.collisions), &problem, &self.q)
+        let result = self
+            .ws
+            .solve_ik(ctx, &self.stage.ik, &problem, &self.q)
             .map_err(|e| PlanError::Invalid(format!("IK: {e}")))?;
         self.ik_solves += 1;
         self.last_status = result.status;
@@ -754,12 +758,12 @@ impl Evaluator<'_, '_> {
 /// Thesis Algorithm 1 with eq. (4.23): `X ← X − α∇Ls`, `∇Ls = 2ω Σ (X − Ŝ)` (plus the reach
 /// term), projected onto the surface bounds; α (0.1) halved until the objective decreases.
 fn gradient_descent(
-    eval: &mut Evaluator<'_, '_>,
+    eval: &mut Evaluator<'_, '_, '_>,
     free: &[usize],
     mut x: Vec<f64>,
     history: &mut Vec<f64>,
 ) -> Result<(Vec<f64>, usize), PlanError> {
-    let s = eval.planner.settings;
+    let s = eval.settings();
     let (mut f, mut grad, ls) = eval.evaluate(free, &x)?;
     history.push(ls);
     let mut iterations = 0;

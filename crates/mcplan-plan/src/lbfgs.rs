@@ -18,8 +18,8 @@ type Evaluation = (Vec<f64>, f64, Vec<f64>);
 
 /// `Ls` for argmin. argmin asks for the cost and the gradient separately; both come from one
 /// IK solve, so the last evaluation is cached.
-struct Problem<'e, 'p, 'a> {
-    eval: RefCell<&'e mut Evaluator<'p, 'a>>,
+struct Problem<'e, 'p, 'c, 'a> {
+    eval: RefCell<&'e mut Evaluator<'p, 'c, 'a>>,
     free: &'e [usize],
     cache: RefCell<Option<Evaluation>>,
     error: RefCell<Option<PlanError>>,
@@ -31,7 +31,7 @@ struct Problem<'e, 'p, 'a> {
 
 const BUDGET: &str = "evaluation budget spent";
 
-impl Problem<'_, '_, '_> {
+impl Problem<'_, '_, '_, '_> {
     fn evaluate(&self, x: &[f64]) -> Result<(f64, Vec<f64>), argmin::core::Error> {
         let n = self.evaluations.get();
         if n >= self.budget {
@@ -68,9 +68,9 @@ impl Problem<'_, '_, '_> {
 }
 
 /// argmin takes its problem by value; this lets it borrow ours.
-struct Borrowed<'r, 'e, 'p, 'a>(&'r Problem<'e, 'p, 'a>);
+struct Borrowed<'r, 'e, 'p, 'c, 'a>(&'r Problem<'e, 'p, 'c, 'a>);
 
-impl CostFunction for Borrowed<'_, '_, '_, '_> {
+impl CostFunction for Borrowed<'_, '_, '_, '_, '_> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, x: &Self::Param) -> Result<f64, argmin::core::Error> {
@@ -78,7 +78,7 @@ impl CostFunction for Borrowed<'_, '_, '_, '_> {
     }
 }
 
-impl Gradient for Borrowed<'_, '_, '_, '_> {
+impl Gradient for Borrowed<'_, '_, '_, '_, '_> {
     type Param = Vec<f64>;
     type Gradient = Vec<f64>;
     fn gradient(&self, x: &Self::Param) -> Result<Vec<f64>, argmin::core::Error> {
@@ -89,7 +89,7 @@ impl Gradient for Borrowed<'_, '_, '_, '_> {
 /// Minimises `Ls` from `x0`; returns the best contacts and the iterations taken. `history`
 /// receives `Ls` at the start and after each iteration.
 pub(crate) fn minimise(
-    eval: &mut Evaluator<'_, '_>,
+    eval: &mut Evaluator<'_, '_, '_>,
     free: &[usize],
     x0: Vec<f64>,
     history: &mut Vec<f64>,

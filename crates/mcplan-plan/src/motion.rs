@@ -21,15 +21,13 @@
 //! interpolation of the trajectory keeps the contacts in place. The trajectory is then the
 //! rest-to-rest cubic through every posture at ≤ `v_max` (mcplan-trajectory).
 
-use mcplan_geometry::{CollisionModel, ObstacleId, ShapeRef, proximity};
-use mcplan_ik::{Axes, ComPolygon, IkConstraints, IkProblem, IkSolver, Task, TaskKind};
+use mcplan_geometry::{ObstacleId, ShapeRef, proximity};
+use mcplan_ik::{Axes, ComPolygon, IkConstraints, IkProblem, IkSettings, Task, TaskKind};
 use mcplan_model::configuration::{base_pose, set_base_pose};
 use mcplan_model::math::Vec3;
-use mcplan_model::{BodyId, Data, JointId, Model, forward_kinematics};
-use mcplan_robot::ModelConfiguration;
-use mcplan_robot::Robot;
-use mcplan_scene::Scene;
-use mcplan_stability::{EllipseFit, PhaseLimits, SupportEllipse, contact_stability};
+use mcplan_model::{BodyId, JointId, Model, forward_kinematics};
+use mcplan_robot::{ModelConfiguration, Robot};
+use mcplan_stability::{EllipseFit, PhaseLimits, contact_stability};
 use mcplan_trajectory::{
     BasePlacement, Motion, NamedConfiguration, SupportInterval, Trajectory, TrajectorySettings, WaypointKind,
     WaypointLabel,
@@ -37,15 +35,20 @@ use mcplan_trajectory::{
 use nalgebra::{DVector, UnitQuaternion, Vector2};
 use serde::{Deserialize, Serialize};
 
+mod arcs;
 mod rolling;
+mod shift;
 
-use crate::PlanError;
-use crate::arc::{Arc, ArcSettings, offset_point};
+use self::arcs::MoveArcs;
+use self::shift::WeightShift;
+use crate::arc::ArcSettings;
+use crate::context::{PlanningContext, SelfPairClass, Workspace};
 use crate::hold::{
-    HeldContact, SELF_CLEARANCE, clearance_rows, com_constraint, contact_bodies, self_clearance_rows,
-    self_collision_pairs, support_polygon, touch_point,
+    HeldContact, SELF_CLEARANCE, clearance_rows, com_constraint, contact_bodies, self_clearance_rows, support_polygon,
+    touch_point,
 };
 use crate::keyframe::{FREE_PENETRATION_TOLERANCE, KeyFrame, KeyFrames, PENETRATION_TOLERANCE, supported_mass};
+use crate::{PlanError, Timed};
 
 /// Parameters of the transition, motion and trajectory stages (defaults: the thesis's where
 /// it gives them).
@@ -198,10 +201,8 @@ pub struct ContactMove {
     pub apex: Vec<f64>,
     /// Range of motion waypoints of this move (first, last).
     pub waypoints: [usize; 2],
-    /// IK solves and wall time (ms) of this move, failed attempts of other orders included.
+    /// IK solves of this move, failed attempts of other orders included.
     pub ik_solves: usize,
-    /// Wall time (ms).
-    pub time_ms: f64,
 }
 
 /// The transition between two consecutive stable key-frames.
@@ -239,68 +240,94 @@ struct Posture {
     supports: Vec<HeldContact>,
 }
 
-/// The reusable machinery of the motion stage.
-pub struct MotionPlanner<'a> {
-    robot: &'a Robot,
-    scene: &'a Scene,
-    settings: MotionSettings,
-    collisions: CollisionModel,
-    solver: IkSolver,
-    data: Data,
+/// The transitions file (`transitions.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TransitionsFile {
+    /// The format version.
+    #[serde(default)]
+    pub schema_version: TransitionsFormat,
+    /// One per pair of consecutive stable key-frames.
+    pub transitions: Vec<Transition>,
+}
+
+/// The format version of `transitions.json`.
+pub type TransitionsFormat = mcplan_model::math::FormatVersion<1, 0>;
+
+/// The motion stage's IK settings: supports that cannot be held reject the posture (and split
+/// the control point), so the IK need not re-solve with them demoted.
+fn ik_settings() -> IkSettings {
+    IkSettings {
+        demote_unmet_hard: false,
+        ..IkSettings::default()
+    }
+}
+
+/// Transitions, motion and trajectory through the stable key-frames of `keyframes`, and the
+/// wall time of each move (ms, in the order of the transitions' moves).
+pub fn plan_motion(
+    ctx: &PlanningContext<'_>,
+    ws: &mut Workspace,
+    keyframes: &KeyFrames,
+    settings: &MotionSettings,
+) -> Result<Timed<MotionPlan>, PlanError> {
+    settings.validate()?;
+    let mut stage = MotionStage {
+        ctx,
+        ws,
+        settings,
+        ik: ik_settings(),
+        ik_solves: 0,
+        ik_iterations: 0,
+        move_times_ms: Vec::new(),
+    };
+    let plan = stage.plan(keyframes)?;
+    Ok(Timed {
+        value: plan,
+        times_ms: stage.move_times_ms,
+    })
+}
+
+/// The motion stage of one call: its context, workspace and settings, and what it has spent.
+pub(crate) struct MotionStage<'c, 'a, 'w> {
+    ctx: &'c PlanningContext<'a>,
+    ws: &'w mut Workspace,
+    settings: &'c MotionSettings,
+    ik: IkSettings,
     ik_solves: usize,
     ik_iterations: usize,
-    /// Whether the last `plan_move` raised its CoM row to `break_margin`.
-    raised: bool,
-    /// Shape pairs of mirror chains kept apart (knees when kneeling).
-    self_pairs: Vec<(mcplan_geometry::RobotShapeId, mcplan_geometry::RobotShapeId)>,
+    move_times_ms: Vec<f64>,
 }
 
 /// Why a move could not be made.
 type MoveError = String;
 
-impl<'a> MotionPlanner<'a> {
-    /// A planner for `robot` in `scene`.
-    pub fn new(robot: &'a Robot, scene: &'a Scene, settings: MotionSettings) -> Result<Self, PlanError> {
-        settings.validate()?;
-        let mut collisions = CollisionModel::from_model(&robot.model).map_err(|e| PlanError::Invalid(e.to_string()))?;
-        for o in &scene.obstacles {
-            collisions
-                .add_obstacle(&o.name, o.world_from_box(), &o.geometry())
-                .map_err(|e| PlanError::Invalid(format!("obstacle {:?}: {e}", o.name)))?;
-        }
-        // The ground as an obstacle too: a heel lifting about the toe must not dig in.
-        collisions
-            .add_obstacle(
-                "ground",
-                mcplan_model::math::Iso3::translation(0.0, 0.0, scene.ground.height - 0.5),
-                &mcplan_model::shape::Geometry::Box {
-                    half_extents: Vec3::new(50.0, 50.0, 0.5),
-                },
-            )
-            .map_err(|e| PlanError::Invalid(format!("ground: {e}")))?;
-        let mut solver = IkSolver::new(&robot.model);
-        // Supports that cannot be held reject the posture (and split the control point), so
-        // the IK need not re-solve with them demoted.
-        solver.settings.demote_unmet_hard = false;
-        let mut data = Data::new(&robot.model);
-        let self_pairs = self_collision_pairs(robot, &collisions, &mut data, true, false)?;
-        Ok(Self {
-            robot,
-            scene,
-            settings,
-            self_pairs,
-            collisions,
-            solver,
-            data,
-            ik_solves: 0,
-            ik_iterations: 0,
-            raised: false,
-        })
-    }
+/// A move that failed, and whether its transition posture had its CoM row raised (a raised
+/// move is planned again lower: its arc, not its margin, may be what failed).
+#[derive(Debug)]
+pub(crate) struct MoveFailure {
+    reason: MoveError,
+    raised: bool,
+}
 
+impl From<MoveError> for MoveFailure {
+    fn from(reason: MoveError) -> Self {
+        Self { reason, raised: false }
+    }
+}
+
+/// A move that was made: its postures, its record, and the toes that pivot from the posture
+/// it starts at.
+struct PlannedMove {
+    postures: Vec<Posture>,
+    record: ContactMove,
+    pivots: Vec<HeldContact>,
+}
+
+impl MotionStage<'_, '_, '_> {
     /// Transitions, motion and trajectory through the stable key-frames of `keyframes`.
-    pub fn plan(&mut self, keyframes: &KeyFrames) -> Result<MotionPlan, PlanError> {
-        let model = &self.robot.model;
+    fn plan(&mut self, keyframes: &KeyFrames) -> Result<MotionPlan, PlanError> {
+        let (robot, scene) = (self.ctx.robot, self.ctx.scene);
+        let model = &robot.model;
         let stable: Vec<&KeyFrame> = keyframes.stable().collect();
         let Some(first) = stable.first() else {
             return Err(PlanError::Unstable("no stable key-frame to start from".into()));
@@ -308,7 +335,7 @@ impl<'a> MotionPlanner<'a> {
         let held = |k: &KeyFrame| -> Result<Vec<HeldContact>, PlanError> {
             k.contacts
                 .iter()
-                .map(|c| HeldContact::from_keyframe(self.robot, self.scene, c))
+                .map(|c| HeldContact::from_keyframe(robot, scene, c))
                 .collect()
         };
         let config = |k: &KeyFrame| {
@@ -356,7 +383,7 @@ impl<'a> MotionPlanner<'a> {
         }
         let motion = self.motion(&postures)?;
         Ok(MotionPlan {
-            settings: self.settings,
+            settings: *self.settings,
             transitions,
             motion,
             ik_solves: self.ik_solves,
@@ -372,12 +399,11 @@ impl<'a> MotionPlanner<'a> {
         target: &[HeldContact],
         q_target: &DVector<f64>,
     ) -> Result<Vec<ContactMove>, MoveError> {
-        let tol = 5e-3;
         let mut moves: Vec<ContactMove> = Vec::new();
         let mut budget = 0;
         loop {
             let current = postures.last().map(|p| p.supports.clone()).unwrap_or_default();
-            let groups = self.changes(&current, target, tol);
+            let groups = self.changes(&current, target);
             if groups.is_empty() {
                 return Ok(moves);
             }
@@ -396,10 +422,10 @@ impl<'a> MotionPlanner<'a> {
                 .map(|g| {
                     let csup: Vec<HeldContact> = current
                         .iter()
-                        .filter(|c| !g.breaks.iter().any(|b| b.same_as(c, tol)))
+                        .filter(|c| !g.breaks.iter().any(|b| b.same_as(c)))
                         .cloned()
                         .collect();
-                    let polygon = support_polygon(self.robot, &csup);
+                    let polygon = support_polygon(self.ctx.robot, &csup);
                     let score = if polygon.is_degenerate() {
                         f64::NEG_INFINITY
                     } else {
@@ -418,11 +444,12 @@ impl<'a> MotionPlanner<'a> {
                 // From a posture with its CoM raised to `break_margin` the arc may not hold
                 // its supports (the right leg at 0.31 m): planned again raised halfway to
                 // `centring_margin`, then not at all.
-                let s = self.settings;
+                let s = *self.settings;
                 let mut result = self.plan_move(&q, &current, group, state, q_target, s.break_margin);
                 for lower in [0.5 * (s.break_margin + s.centring_margin), 0.0] {
-                    if result.is_ok() || !self.raised {
-                        break;
+                    match &result {
+                        Err(f) if f.raised => {}
+                        _ => break,
                     }
                     result = self.plan_move(&q, &current, group, state, q_target, lower);
                 }
@@ -431,10 +458,15 @@ impl<'a> MotionPlanner<'a> {
                         done = Some(result);
                         break;
                     }
-                    Err(reason) => reasons.push(format!("{}: {reason}", group.chain)),
+                    Err(f) => reasons.push(format!("{}: {}", group.chain, f.reason)),
                 }
             }
-            let Some((new_postures, mut record, pivots)) = done else {
+            let Some(PlannedMove {
+                postures: new_postures,
+                mut record,
+                pivots,
+            }) = done
+            else {
                 return Err(reasons.join("; "));
             };
             // A pivoting toe supports from the posture the move starts at.
@@ -445,14 +477,14 @@ impl<'a> MotionPlanner<'a> {
             postures.extend(new_postures);
             record.waypoints = [first, postures.len() - 1];
             record.ik_solves = self.ik_solves - solves_before;
-            record.time_ms = started.elapsed().as_secs_f64() * 1e3;
+            self.move_times_ms.push(started.elapsed().as_secs_f64() * 1e3);
             moves.push(record);
         }
     }
 
     /// The contact changes from `current` to `target`, grouped by chain.
-    fn changes(&self, current: &[HeldContact], target: &[HeldContact], tol: f64) -> Vec<Group> {
-        let robot = self.robot;
+    fn changes(&self, current: &[HeldContact], target: &[HeldContact]) -> Vec<Group> {
+        let robot = self.ctx.robot;
         let chain_name = |c: &HeldContact| {
             robot
                 .chain_of(c.contact)
@@ -473,11 +505,11 @@ impl<'a> MotionPlanner<'a> {
             }
         };
         let mut breaks = Vec::new();
-        for c in current.iter().filter(|c| !target.iter().any(|t| t.same_as(c, tol))) {
+        for c in current.iter().filter(|c| !target.iter().any(|t| t.same_as(c))) {
             breaks.push((entry(chain_name(c)), c.clone()));
         }
         let mut makes = Vec::new();
-        for t in target.iter().filter(|t| !current.iter().any(|c| c.same_as(t, tol))) {
+        for t in target.iter().filter(|t| !current.iter().any(|c| c.same_as(t))) {
             makes.push((entry(chain_name(t)), t.clone()));
         }
         for (i, c) in breaks {
@@ -489,8 +521,8 @@ impl<'a> MotionPlanner<'a> {
         groups
     }
 
-    /// One chain's move: transition posture (its CoM row raised to `raise_to` where the
-    /// pelvis loop stops short of `centring_margin`), then the arc to the new contacts.
+    /// One chain's move: the transition posture (its CoM row raised to `raise_to` where the
+    /// pelvis loop stops short of `centring_margin`), then the arcs to the new contacts.
     fn plan_move(
         &mut self,
         q_start: &DVector<f64>,
@@ -499,359 +531,41 @@ impl<'a> MotionPlanner<'a> {
         state: usize,
         q_target: &DVector<f64>,
         raise_to: f64,
-    ) -> Result<(Vec<Posture>, ContactMove, Vec<HeldContact>), MoveError> {
-        self.raised = false;
-        let robot = self.robot;
-        let model = &robot.model;
-        let s = self.settings;
-        let csup: Vec<HeldContact> = current
-            .iter()
-            .filter(|c| !group.breaks.iter().any(|b| b.same_as(c, 5e-3)))
-            .cloned()
-            .collect();
-        let polygon = support_polygon(robot, &csup);
-        if polygon.is_degenerate() {
-            return Err("the remaining contacts have no support area".into());
-        }
-        let com_polygon =
-            com_constraint(&polygon, s.com_margin).ok_or("the remaining support is narrower than the CoM margin")?;
-        // A support with an area always has an ellipse; should the least-squares fit fail
-        // numerically (a near-degenerate conic), the inscribed one stands in.
-        let ellipse = SupportEllipse::fit(&polygon, s.ellipse_fit).or_else(|| SupportEllipse::inscribed(&polygon));
-        let mut postures = Vec::new();
-        let name = |c: &HeldContact| robot.contact(c.contact).name.clone();
-
-        // 1. Transition posture (eq. 4.28): pelvis x, y moved until the CoM is in the ellipse
-        // and `centring_margin` inside the polygon, or the iterations run out.
-        // A foot about to break contact pivots on its toe (reach-to-support when breaking,
-        // §4.3.3): held there, its heel free to lift while the weight moves off it.
-        let kin = forward_kinematics(model, &mut self.data, q_start).map_err(|e| e.to_string())?;
-        let mut pivots = Vec::new();
-        let shift_holds: Vec<HeldContact> = current
-            .iter()
-            .map(|c| {
-                let breaking = group.breaks.iter().any(|b| b.same_as(c, 5e-3));
-                match toe_of(robot, c.contact) {
-                    Some(toe) if breaking => {
-                        let p = kin.world_from_frame(robot.contact(toe).frame).translation.vector;
-                        let pivot = HeldContact {
-                            contact: toe,
-                            point: Vec3::new(p.x, p.y, c.surface.height),
-                            ..c.clone()
-                        };
-                        pivots.push(pivot.clone());
-                        pivot
-                    }
-                    _ => c.clone(),
-                }
-            })
-            .collect();
-        let current = &shift_holds[..];
-        let mut q = q_start.clone();
-        let mut pelvis = base_xy(model, &q);
-        let touching_all = contact_bodies(model, robot, current);
-        let mut com = self.com(&q)?;
-        // The weight shift's tasks: the contacts held, the pelvis towards `pelvis`, the posture.
-        let shift_tasks = |pelvis: Vector2<f64>| {
-            let mut tasks: Vec<Task> = current.iter().map(|c| c.task(robot)).collect();
-            tasks.push(pelvis_task(pelvis, s.pelvis_weight));
-            tasks.push(posture_task(model, q_start, s.posture_weight));
-            tasks
-        };
-        for _ in 0..s.pelvis_iterations.max(1) {
-            let tasks = shift_tasks(pelvis);
-            let problem = self.problem(tasks, Some(com_polygon.clone()), &touching_all, s.free_clearance, &q);
-            let result = self.solve(&problem, &q)?;
-            if !held(&result.residuals[..current.len()], s.hold_tolerance) {
-                let c = self.com(&result.q)?;
-                return Err(format!(
-                    "the contacts cannot be held while shifting the weight (CoM {:.3}, {:.3}, margin {:.3}, residual {:.1e})",
-                    c.x,
-                    c.y,
-                    polygon.signed_margin(&c),
-                    result.residuals[..current.len()]
-                        .iter()
-                        .map(|r| r.max())
-                        .fold(0.0, f64::max)
-                ));
-            }
-            // An IK stopped short of its clearance rows can press a link into the obstacle:
-            // the weight shift ends at the last posture that keeps clear.
-            if !self.clear(&result.q, &touching_all)? {
-                break;
-            }
-            q = result.q;
-            com = self.com(&q)?;
-            let Some(e) = &ellipse else { break };
-            // Eq. (4.28) is met once d_CoM ≤ s; the pelvis keeps centring a CoM that is in
-            // the ellipse but near the polygon's edge.
-            if e.contains(&com, 0.0) && polygon.signed_margin(&com) >= s.centring_margin {
-                break;
-            }
-            // Move the pelvis target by half the CoM's offset from the ellipse's centre. Where
-            // the constraints stop the CoM (the second foot's lift: the swing shank's clearance
-            // and the CoM margin bind), the target runs ahead of the pelvis (to x = 1.45 m at
-            // 0.275 m, the pelvis at 0.32 m) and pulls it forward through the arc as well. That
-            // pull is load-bearing: anchoring the target to the solved pelvis ends the weight
-            // shift 10 s earlier with the same 5 mm margin, and the simulated robot falls at
-            // the lift (0.25 and 0.275 m, measured 2026-12-24).
-            pelvis += 0.5 * (e.center - com);
-        }
-        // Where the loop's pull is blocked (the second foot's lift: the target runs ahead
-        // while the swing shank's clearance stops the pelvis, the CoM 5 mm from the edge
-        // between the left knee and the right elbow), the CoM row itself is raised to
-        // `raise_to` (`break_margin` first), or halfway there: the IK then finds the
-        // sideways shift that the pull towards the ellipse's centre never asks for.
-        let reached = polygon.signed_margin(&com);
-        if reached < s.centring_margin && raise_to > s.centring_margin {
-            let tasks = shift_tasks(pelvis);
-            'raise: for margin in [raise_to, 0.5 * (raise_to + reached)] {
-                let Some(raised) = com_constraint(&polygon, margin) else {
-                    continue;
-                };
-                // Solved again from its answer when it stops short of the holds (the pivoting
-                // toe 1.3 mm off at 0.275 m) or of its clearance rows.
-                let mut seed = q.clone();
-                for _ in 0..3 {
-                    let problem = self.problem(
-                        tasks.clone(),
-                        Some(raised.clone()),
-                        &touching_all,
-                        s.free_clearance,
-                        &seed,
-                    );
-                    let result = self.solve(&problem, &seed)?;
-                    if held(&result.residuals[..current.len()], s.hold_tolerance)
-                        && self.clear(&result.q, &touching_all)?
-                    {
-                        q = result.q;
-                        com = self.com(&q)?;
-                        self.raised = true;
-                        break 'raise;
-                    }
-                    seed = result.q;
-                }
-            }
-        }
-        let com_margin = polygon.signed_margin(&com);
-        // The IK meets the CoM row to its constraint tolerance (1e-4 m).
-        if com_margin < s.com_margin - 1e-4 {
-            return Err(format!(
-                "the CoM stays {:.3} m from the remaining support's edge",
-                com_margin
-            ));
-        }
-        let q_transition = q.clone();
-        let com_at_transition = com;
-        // The arc keeps the margin the pelvis loop reached, not the raised one: held 19 mm in,
-        // the right leg's arc at 0.31 m found no collision-free path and the replanning cost
-        // 3 s, for the same simulated climbs at all three heights.
-        let arc_margin = (reached - 1e-3).clamp(s.com_margin, s.arc_com_margin.max(s.com_margin));
-        let com_polygon = com_constraint(&polygon, arc_margin).unwrap_or(com_polygon);
-        postures.push(Posture {
-            q: q.clone(),
+    ) -> Result<PlannedMove, MoveFailure> {
+        let shift = self.weight_shift(q_start, current, group, raise_to)?;
+        let arcs = self
+            .arcs(&shift, group, state, q_target)
+            .map_err(|reason| MoveFailure {
+                reason,
+                raised: shift.raised,
+            })?;
+        let record = self.move_record(&shift, group, &arcs).map_err(|reason| MoveFailure {
+            reason,
+            raised: shift.raised,
+        })?;
+        let mut postures = vec![Posture {
+            q: shift.q.clone(),
             label: WaypointLabel {
                 kind: WaypointKind::Transition,
                 state,
             },
-            supports: current.to_vec(),
-        });
+            supports: shift.holds.clone(),
+        }];
+        postures.extend(arcs.postures);
+        Ok(PlannedMove {
+            postures,
+            record,
+            pivots: shift.pivots,
+        })
+    }
 
-        // 2. Arcs: for the contacts made, or for those broken when the chain makes none.
-        let kin = forward_kinematics(model, &mut self.data, &q).map_err(|e| e.to_string())?;
-        let leading: Vec<(HeldContact, Vec3, Vec3)> = if group.makes.is_empty() {
-            let starts: Vec<Vec3> = group
-                .breaks
-                .iter()
-                .map(|b| kin.world_from_frame(robot.contact(b.contact).frame).translation.vector)
-                .collect();
-            let kin_b = forward_kinematics(model, &mut self.data, q_target).map_err(|e| e.to_string())?;
-            group
-                .breaks
-                .iter()
-                .zip(starts)
-                .map(|(b, p1)| {
-                    let p2 = kin_b
-                        .world_from_frame(robot.contact(b.contact).frame)
-                        .translation
-                        .vector;
-                    (b.clone(), p1, p2)
-                })
-                .collect()
-        } else {
-            group
-                .makes
-                .iter()
-                .map(|m| {
-                    let p1 = kin.world_from_frame(robot.contact(m.contact).frame).translation.vector;
-                    (m.clone(), p1, m.frame_target(robot))
-                })
-                .collect()
-        };
-        let arcs: Vec<Arc> = leading
-            .iter()
-            .map(|(_, p1, p2)| Arc::new(*p1, *p2, self.obstacle_height_near(p1, p2), &s.arc))
-            .collect();
-        let phases = arcs
-            .iter()
-            .map(|a| a.control_phases(&s.arc))
-            .max_by_key(|p| p.len())
-            .unwrap_or_default();
-        // The moving chain: bodies from the first leading contact's body outwards.
-        let moving = self.moving_bodies(&leading.iter().map(|l| l.0.clone()).collect::<Vec<_>>());
-        let touching_sup = contact_bodies(model, robot, &csup);
-        let mut offsets = 0;
-        let mut min_clearance = f64::INFINITY;
-        let mut makes = group.makes.clone();
-        let mut final_supports: Vec<HeldContact> = csup.iter().chain(&makes).cloned().collect();
-        let mut relocations = 0;
-        // Control points to solve; one the IK cannot reach from the last is split in two.
-        let mut queue: std::collections::VecDeque<f64> = phases.iter().copied().collect();
-        let mut previous_phase = 0.0;
-        let mut solved = 0;
-        // The path's offset (eq. 4.30) carries on to the next control points.
-        let mut shift = Vec3::zeros();
-        while let Some(phase) = queue.pop_front() {
-            let last = phase >= 1.0;
-            let mut last_offset = Vec3::zeros();
-            let mut rounds = 0;
-            let mut failure = None;
-            loop {
-                let mut tasks: Vec<Task> = csup.iter().map(|c| c.task(robot)).collect();
-                let mut checked = csup.len();
-                if last && !makes.is_empty() {
-                    tasks.extend(makes.iter().map(|m| m.task(robot)));
-                    checked += makes.len();
-                } else {
-                    for ((c, _, _), arc) in leading.iter().zip(&arcs) {
-                        // Soft: the supports come first; the link follows the arc as
-                        // closely as they allow.
-                        tasks.push(Task::soft(
-                            TaskKind::FramePosition {
-                                frame: robot.contact(c.contact).frame,
-                                target: arc.point(phase) + shift,
-                                axes: Axes::XYZ,
-                            },
-                            s.path_weight,
-                        ));
-                    }
-                }
-                tasks.push(pelvis_task(pelvis, s.pelvis_weight));
-                tasks.push(posture_task(
-                    model,
-                    &blend(model, &q_transition, q_target, phase),
-                    s.posture_weight,
-                ));
-                let touching: Vec<BodyId> = if last {
-                    contact_bodies(model, robot, &final_supports)
-                } else {
-                    touching_sup.clone()
-                };
-                let mut problem = self.problem(tasks, Some(com_polygon.clone()), &touching, s.free_clearance, &q);
-                let mut result = self.solve(&problem, &q)?;
-                if last && !makes.is_empty() && held(&result.residuals[..checked], s.hold_tolerance) {
-                    // Reach-to-support: re-aimed from each result, as the other tasks pull the
-                    // supported mass back.
-                    let fixed = problem.tasks.len();
-                    for _ in 0..REACH_ROUNDS {
-                        let reach = self.reach_to_support(&makes, &result.q);
-                        if reach.is_empty() {
-                            break;
-                        }
-                        problem.tasks.truncate(fixed);
-                        problem.tasks.extend(reach);
-                        let r = self.solve(&problem, &result.q)?;
-                        if !held(&r.residuals[..checked], s.hold_tolerance) {
-                            break;
-                        }
-                        result = r;
-                    }
-                }
-                if last && !makes.is_empty() && !held(&result.residuals[..checked], s.hold_tolerance) {
-                    // The target is out of reach with Csup held: land on the same surface as
-                    // close to it as the supports allow (a later move of this chain slides it
-                    // to the target once the other chains have moved).
-                    if let Some((relocated, r)) =
-                        self.relocate(&csup, &makes, &pelvis, &com_polygon, &final_supports, &q)?
-                        && !relocated
-                            .iter()
-                            .any(|m| group.breaks.iter().any(|b| b.same_as(m, 5e-3)))
-                    {
-                        makes = relocated;
-                        final_supports = csup.iter().chain(&makes).cloned().collect();
-                        relocations += 1;
-                        result = r;
-                    }
-                }
-                // A posture with a link pressed into the box is not kept, even with the
-                // supports held.
-                let clear = self.clear(&result.q, &touching)?;
-                if !last && rounds > 0 && !(clear && held(&result.residuals[..checked], s.hold_tolerance)) {
-                    // The offset path asks too much of the supports: back to the last one held.
-                    shift -= last_offset;
-                    rounds = s.arc.max_offset_rounds;
-                    continue;
-                }
-                if !clear {
-                    failure = Some(format!(
-                        "a link cannot be kept out of the obstacles along the arc (phase {phase:.2})"
-                    ));
-                    break;
-                }
-                if !held(&result.residuals[..checked], s.hold_tolerance) {
-                    failure = Some(if last {
-                        "the new contacts cannot be reached with the others held".to_string()
-                    } else {
-                        format!(
-                            "the supports cannot be held along the arc (phase {phase:.2}, residual {:.1e})",
-                            result.residuals[..checked].iter().map(|r| r.max()).fold(0.0, f64::max),
-                        )
-                    });
-                    break;
-                }
-                q = result.q;
-                if last {
-                    break;
-                }
-                // Eq. (4.30): push the path off the obstacle where the moving chain is close.
-                let closest = self.closest_obstacle(&q, &moving)?;
-                match closest {
-                    Some((d, n)) if d < s.arc.safety_distance && rounds < s.arc.max_offset_rounds => {
-                        let here = arcs[0].point(phase) + shift;
-                        last_offset = offset_point(here, d, n, s.arc.safety_distance) - here;
-                        shift += last_offset;
-                        offsets += 1;
-                        rounds += 1;
-                    }
-                    Some((d, _)) => {
-                        min_clearance = min_clearance.min(d);
-                        break;
-                    }
-                    None => break,
-                }
-            }
-            if let Some(reason) = failure {
-                if phase - previous_phase > MIN_PHASE_STEP {
-                    queue.push_front(phase);
-                    queue.push_front(0.5 * (previous_phase + phase));
-                    continue;
-                }
-                return Err(reason);
-            }
-            previous_phase = phase;
-            solved += 1;
-            postures.push(Posture {
-                q: q.clone(),
-                label: WaypointLabel {
-                    kind: WaypointKind::Arc,
-                    state,
-                },
-                supports: if last { final_supports.clone() } else { csup.clone() },
-            });
-        }
-        // Touchdown in reach-to-support mode (θ ≤ φ; thesis §4.2.3, eq. 4.27).
-        let kin = forward_kinematics(model, &mut self.data, &q).map_err(|e| e.to_string())?;
-        let touchdown_angle_deg = makes
+    /// The record of a move (`transitions.json`), with the contact angle of each contact made
+    /// at touchdown (reach-to-support: θ ≤ φ; thesis §4.2.3, eq. 4.27).
+    fn move_record(&mut self, shift: &WeightShift, group: &Group, arcs: &MoveArcs) -> Result<ContactMove, MoveError> {
+        let robot = self.ctx.robot;
+        let kin = forward_kinematics(&robot.model, &mut self.ws.data, &arcs.q).map_err(|e| e.to_string())?;
+        let touchdown_angle_deg = arcs
+            .makes
             .iter()
             .map(|m| {
                 let point = touch_point(robot, &kin, m.contact, &m.surface);
@@ -862,124 +576,39 @@ impl<'a> MotionPlanner<'a> {
                     .to_degrees()
             })
             .collect();
-        let record = ContactMove {
+        let name = |c: &HeldContact| robot.contact(c.contact).name.clone();
+        let ellipse = shift.ellipse.as_ref();
+        Ok(ContactMove {
             chain: group.chain.clone(),
             breaks: group.breaks.iter().map(name).collect(),
-            makes: makes.iter().map(name).collect(),
-            relocated: relocations > 0,
-            supports: csup.iter().map(name).collect(),
-            ellipse: ellipse.as_ref().map(|e| EllipseRecord {
+            makes: arcs.makes.iter().map(name).collect(),
+            relocated: arcs.relocations > 0,
+            supports: shift.csup.iter().map(name).collect(),
+            ellipse: ellipse.map(|e| EllipseRecord {
                 center: [e.center.x, e.center.y],
                 semi_axes: e.semi_axes,
                 angle: e.angle,
                 string_length: e.string_length(),
             }),
-            com_focal_sum: ellipse
-                .as_ref()
-                .map(|e| e.focal_distance_sum(&self.com(&q_transition).unwrap_or(com))),
-            com_margin,
-            pelvis_target: [pelvis.x, pelvis.y],
-            control_points: solved,
-            offsets,
-            min_clearance,
+            com_focal_sum: ellipse.map(|e| e.focal_distance_sum(&shift.com)),
+            com_margin: shift.com_margin(),
+            pelvis_target: [shift.pelvis.x, shift.pelvis.y],
+            control_points: arcs.control_points,
+            offsets: arcs.offsets,
+            min_clearance: arcs.min_clearance,
             touchdown_angle_deg,
-            com_in_ellipse: ellipse.as_ref().is_some_and(|e| e.contains(&com_at_transition, 1e-9)),
-            paths: arcs.iter().map(|a| [a.start.into(), a.end.into()]).collect(),
-            apex: arcs.iter().map(|a| a.apex).collect(),
+            com_in_ellipse: ellipse.is_some_and(|e| e.contains(&shift.com, 1e-9)),
+            paths: arcs.arcs.iter().map(|a| [a.start.into(), a.end.into()]).collect(),
+            apex: arcs.arcs.iter().map(|a| a.apex).collect(),
             waypoints: [0, 0],
             ik_solves: 0,
-            time_ms: 0.0,
-        };
-        Ok((postures, record, pivots))
-    }
-
-    /// Places `makes` on their surfaces as close to their targets as Csup allows: their
-    /// heights hard, their x, y soft; then the reached places (kept inside the surface) as
-    /// hard targets. `None` when even that fails.
-    #[allow(clippy::too_many_arguments)]
-    fn relocate(
-        &mut self,
-        csup: &[HeldContact],
-        makes: &[HeldContact],
-        pelvis: &Vector2<f64>,
-        com_polygon: &ComPolygon,
-        final_supports: &[HeldContact],
-        seed: &DVector<f64>,
-    ) -> Result<Option<(Vec<HeldContact>, mcplan_ik::IkResult)>, MoveError> {
-        let robot = self.robot;
-        let model = &robot.model;
-        let s = self.settings;
-        let touching = contact_bodies(model, robot, final_supports);
-        let mut tasks: Vec<Task> = csup.iter().map(|c| c.task(robot)).collect();
-        // Aim under the chain's supported mass: the most stable place (thesis §4.2.3, eq. 4.25)
-        // and the one that leaves the most room for the moves still to come.
-        let kin = forward_kinematics(model, &mut self.data, seed).map_err(|e| e.to_string())?;
-        let masses: Vec<Vec3> = makes.iter().map(|m| supported_mass(robot, &kin, m.contact)).collect();
-        for (m, mass) in makes.iter().zip(masses) {
-            let frame = robot.contact(m.contact).frame;
-            let height = m.frame_target(robot).z;
-            let xy = m.surface.clamp_xy(
-                [mass.x, mass.y],
-                crate::retarget::EDGE_MARGIN + robot.contact(m.contact).radius,
-            );
-            let target = Vec3::new(xy[0], xy[1], height);
-            tasks.push(Task::hard(TaskKind::FramePosition {
-                frame,
-                target,
-                axes: Axes([false, false, true]),
-            }));
-            tasks.push(Task::soft(
-                TaskKind::FramePosition {
-                    frame,
-                    target,
-                    axes: Axes::XY,
-                },
-                s.path_weight,
-            ));
-        }
-        tasks.push(pelvis_task(*pelvis, s.pelvis_weight));
-        let problem = self.problem(tasks, Some(com_polygon.clone()), &touching, s.free_clearance, seed);
-        let result = self.solve(&problem, seed)?;
-        let kin = forward_kinematics(model, &mut self.data, &result.q).map_err(|e| e.to_string())?;
-        let reached: Vec<Vec3> = makes
-            .iter()
-            .map(|m| touch_point(robot, &kin, m.contact, &m.surface))
-            .collect();
-        let margin = crate::retarget::EDGE_MARGIN;
-        let relocated: Vec<HeldContact> = makes
-            .iter()
-            .zip(&reached)
-            .map(|(m, p)| {
-                // The touch point inside the edge margin; a sphere may overhang the edge.
-                let xy = m.surface.clamp_xy([p.x, p.y], margin);
-                HeldContact {
-                    point: Vec3::new(xy[0], xy[1], m.surface.height),
-                    ..m.clone()
-                }
-            })
-            .collect();
-        // Where they landed, with the supports and heights held, is the answer when it is on
-        // the surface; otherwise clamp onto it and solve again.
-        let on_surface = relocated.iter().zip(&reached).all(|(r, p)| (p - r.point).norm() < 1e-4);
-        let heights = result.residuals[csup.len()..csup.len() + 2 * makes.len()]
-            .iter()
-            .step_by(2)
-            .all(|r| r.max() <= s.hold_tolerance);
-        if on_surface && heights && held(&result.residuals[..csup.len()], s.hold_tolerance) {
-            return Ok(Some((relocated, result)));
-        }
-        let mut tasks: Vec<Task> = csup.iter().chain(&relocated).map(|c| c.task(robot)).collect();
-        let checked = tasks.len();
-        tasks.push(pelvis_task(*pelvis, s.pelvis_weight));
-        let problem = self.problem(tasks, Some(com_polygon.clone()), &touching, s.free_clearance, &result.q);
-        let result2 = self.solve(&problem, &result.q)?;
-        Ok(held(&result2.residuals[..checked], s.hold_tolerance).then_some((relocated, result2)))
+        })
     }
 
     /// Splits segments with large joint moves, projecting the inserted postures onto the
     /// contacts both ends hold.
     fn densify(&mut self, postures: Vec<Posture>) -> Result<(Vec<Posture>, Vec<usize>), PlanError> {
-        let model = &self.robot.model;
+        let model = &self.ctx.robot.model;
         let mut out: Vec<Posture> = Vec::with_capacity(postures.len() * 2);
         // Where each given posture lands in the output.
         let mut map = Vec::with_capacity(postures.len());
@@ -1002,16 +631,16 @@ impl<'a> MotionPlanner<'a> {
                 let shared: Vec<HeldContact> = prev
                     .supports
                     .iter()
-                    .filter(|c| next.supports.iter().any(|n| n.same_as(c, 5e-3)))
+                    .filter(|c| next.supports.iter().any(|n| n.same_as(c)))
                     .cloned()
                     .collect();
-                let touching = contact_bodies(model, self.robot, &shared);
-                let polygon = support_polygon(self.robot, &shared);
+                let touching = contact_bodies(model, self.ctx.robot, &shared);
+                let polygon = support_polygon(self.ctx.robot, &shared);
                 let com_polygon = com_constraint(&polygon, 0.5 * self.settings.com_margin);
                 let mut q = prev.q.clone();
                 for k in 1..pieces {
                     let reference = blend(model, &prev.q, &next.q, k as f64 / pieces as f64);
-                    let mut tasks: Vec<Task> = shared.iter().map(|c| c.task(self.robot)).collect();
+                    let mut tasks: Vec<Task> = shared.iter().map(|c| c.task(self.ctx.robot)).collect();
                     tasks.push(posture_task(model, &reference, 1.0));
                     tasks.push(Task::soft(
                         TaskKind::BasePosition {
@@ -1053,7 +682,7 @@ impl<'a> MotionPlanner<'a> {
 
     /// The motion artifact from the postures.
     fn motion(&self, postures: &[Posture]) -> Result<Motion, PlanError> {
-        let robot = self.robot;
+        let robot = self.ctx.robot;
         let model = &robot.model;
         let names: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
         let waypoints: Vec<Vec<f64>> = postures
@@ -1069,14 +698,14 @@ impl<'a> MotionPlanner<'a> {
         for (i, p) in postures.iter().enumerate() {
             let mut still = Vec::new();
             for (c, start) in open.drain(..) {
-                if p.supports.iter().any(|s| s.same_as(&c, 5e-3)) {
+                if p.supports.iter().any(|s| s.same_as(&c)) {
                     still.push((c, start));
                 } else {
                     phases.push(interval(robot, &c, trajectory.knots[start], trajectory.knots[i - 1]));
                 }
             }
             for s in &p.supports {
-                if !still.iter().any(|(c, _)| c.same_as(s, 5e-3)) {
+                if !still.iter().any(|(c, _)| c.same_as(s)) {
                     still.push((s.clone(), i));
                 }
             }
@@ -1089,6 +718,7 @@ impl<'a> MotionPlanner<'a> {
         phases.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.contact.cmp(&b.contact)));
         let first = &postures[0].q;
         Ok(Motion {
+            schema_version: Default::default(),
             robot: robot.profile.name.clone(),
             duration: end,
             initial_configuration: NamedConfiguration {
@@ -1106,48 +736,6 @@ impl<'a> MotionPlanner<'a> {
         })
     }
 
-    /// Reach-to-support mode at touchdown (thesis §4.2.3, eqs. 4.26-4.27): the chain's
-    /// supported mass (shoulder or hip) is pulled, softly, to within the contact angle φ of
-    /// the vertical above the contact it lands on, so the new contact can take the load
-    /// without sliding. Of a chain landing two contacts at once (a flat forearm) the one
-    /// nearer the supported mass decides: the link up to it is the one that carries it.
-    fn reach_to_support(&mut self, makes: &[HeldContact], q: &DVector<f64>) -> Vec<Task> {
-        let robot = self.robot;
-        let Ok(kin) = forward_kinematics(&robot.model, &mut self.data, q) else {
-            return Vec::new();
-        };
-        let tan_phi = self.settings.reach_angle_deg.to_radians().tan();
-        let mut tasks = Vec::new();
-        for chain in &robot.chains {
-            let mass = kin.world_from_frame(chain.supported_mass_frame).translation.vector;
-            let Some(m) = makes
-                .iter()
-                .filter(|m| chain.contacts.contains(&m.contact))
-                .min_by(|a, b| (a.point - mass).norm().total_cmp(&(b.point - mass).norm()))
-            else {
-                continue;
-            };
-            let n = m.surface.normal();
-            let r = mass - m.point;
-            let height = r.dot(&n);
-            let lateral = r - n * height;
-            let allowed = height.max(0.0) * tan_phi;
-            if lateral.norm() <= allowed {
-                continue;
-            }
-            let target = m.point + n * height + lateral * (allowed / lateral.norm());
-            tasks.push(Task::soft(
-                TaskKind::FramePosition {
-                    frame: chain.supported_mass_frame,
-                    target,
-                    axes: Axes::XY,
-                },
-                self.settings.path_weight,
-            ));
-        }
-        tasks
-    }
-
     fn problem(
         &mut self,
         tasks: Vec<Task>,
@@ -1159,10 +747,10 @@ impl<'a> MotionPlanner<'a> {
         // Self pairs that are apart at the seed and near enough to meet in one solve: the IK
         // keeps them apart (pairs the key-frames already overlap would make it infeasible).
         let mut self_rows = Vec::new();
-        if let Ok(kin) = forward_kinematics(&self.robot.model, &mut self.data, seed) {
-            for &(a, b) in &self.self_pairs {
+        if let Ok(kin) = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, seed) {
+            for &(a, b) in self.ctx.self_pairs(SelfPairClass::MirrorLimbs) {
                 let (sa, sb) = (ShapeRef::Robot(a), ShapeRef::Robot(b));
-                if let Ok(Some(p)) = proximity(&self.collisions, &kin, sa, sb, 0.1)
+                if let Ok(Some(p)) = proximity(&self.ctx.collisions, &kin, sa, sb, 0.1)
                     && p.distance > SELF_CLEARANCE
                 {
                     self_rows.extend(self_clearance_rows(&[(a, b)], SELF_CLEARANCE));
@@ -1172,9 +760,9 @@ impl<'a> MotionPlanner<'a> {
         // Obstacle rows of shapes near an obstacle at the seed: one solve moves a link a few
         // centimetres, so the others cannot reach it, and measuring them at every iteration
         // (against the ground slab no bounding sphere rejects) is most of the cost.
-        let mut rows = clearance_rows(&self.collisions, touching, margin, -0.5e-3);
-        if let Ok(kin) = forward_kinematics(&self.robot.model, &mut self.data, seed) {
-            rows.retain(|r| !matches!(proximity(&self.collisions, &kin, r.a, r.b, NEAR_OBSTACLE), Ok(None)));
+        let mut rows = clearance_rows(&self.ctx.collisions, touching, margin, -0.5e-3);
+        if let Ok(kin) = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, seed) {
+            rows.retain(|r| !matches!(proximity(&self.ctx.collisions, &kin, r.a, r.b, NEAR_OBSTACLE), Ok(None)));
         }
         IkProblem {
             tasks,
@@ -1193,15 +781,15 @@ impl<'a> MotionPlanner<'a> {
     fn solve(&mut self, problem: &IkProblem, seed: &DVector<f64>) -> Result<mcplan_ik::IkResult, MoveError> {
         self.ik_solves += 1;
         let result = self
-            .solver
-            .solve(&self.robot.model, Some(&self.collisions), problem, seed)
+            .ws
+            .solve_ik(self.ctx, &self.ik, problem, seed)
             .map_err(|e| format!("IK: {e}"))?;
         self.ik_iterations += result.iterations;
         Ok(result)
     }
 
     fn com(&mut self, q: &DVector<f64>) -> Result<Vector2<f64>, MoveError> {
-        let kin = forward_kinematics(&self.robot.model, &mut self.data, q).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q).map_err(|e| e.to_string())?;
         let c = kin.com();
         Ok(Vector2::new(c.x, c.y))
     }
@@ -1209,21 +797,22 @@ impl<'a> MotionPlanner<'a> {
     /// Top height of the highest obstacle near the path (0 when none is).
     fn obstacle_height_near(&self, a: &Vec3, b: &Vec3) -> f64 {
         let reach = 0.5 * (b - a).norm() + 0.1;
-        self.scene
+        self.ctx
+            .scene
             .obstacles
             .iter()
             .filter(|o| o.footprint_contains_xy([a.x, a.y], reach) || o.footprint_contains_xy([b.x, b.y], reach))
-            .map(|o| o.top_height() - self.scene.ground.height)
+            .map(|o| o.top_height() - self.ctx.scene.ground.height)
             .fold(0.0, f64::max)
     }
 
     /// The bodies of the moving chain: those carrying the leading contacts and every body
     /// below them in the tree (thesis §4.4: the knee and the foot below it).
     fn moving_bodies(&self, leading: &[HeldContact]) -> Vec<BodyId> {
-        let model = &self.robot.model;
+        let model = &self.ctx.robot.model;
         let roots: Vec<BodyId> = leading
             .iter()
-            .map(|c| model.frame(self.robot.contact(c.contact).frame).body)
+            .map(|c| model.frame(self.ctx.robot.contact(c.contact).frame).body)
             .collect();
         (0..model.bodies.len())
             .map(BodyId)
@@ -1253,7 +842,7 @@ impl<'a> MotionPlanner<'a> {
     /// validation tolerates), over the robot's shapes (m; ≤ 0 when clear, infinite when too
     /// deep to measure).
     fn excess_penetration(&mut self, q: &DVector<f64>, touching: &[BodyId]) -> Result<f64, MoveError> {
-        let kin = forward_kinematics(&self.robot.model, &mut self.data, q).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q).map_err(|e| e.to_string())?;
         let excess = |p: Result<Option<mcplan_geometry::Proximity>, _>, allowed: f64| match p {
             Ok(Some(p)) => -p.distance - allowed,
             Ok(None) => f64::NEG_INFINITY,
@@ -1261,32 +850,32 @@ impl<'a> MotionPlanner<'a> {
             Err(_) => f64::INFINITY,
         };
         let mut worst = f64::NEG_INFINITY;
-        for (k, shape) in self.collisions.robot_shapes().iter().enumerate() {
+        for (k, shape) in self.ctx.collisions.robot_shapes().iter().enumerate() {
             let allowed = if touching.contains(&shape.body) {
                 0.5 * PENETRATION_TOLERANCE
             } else {
                 0.5 * FREE_PENETRATION_TOLERANCE
             };
-            for o in 0..self.collisions.obstacles().len() {
+            for o in 0..self.ctx.collisions.obstacles().len() {
                 let a = ShapeRef::Robot(mcplan_geometry::RobotShapeId(k));
                 let b = ShapeRef::Obstacle(ObstacleId(o));
-                worst = worst.max(excess(proximity(&self.collisions, &kin, a, b, 0.0), allowed));
+                worst = worst.max(excess(proximity(&self.ctx.collisions, &kin, a, b, 0.0), allowed));
             }
         }
         Ok(worst)
     }
 
     fn closest_obstacle(&mut self, q: &DVector<f64>, moving: &[BodyId]) -> Result<Option<(f64, Vec3)>, MoveError> {
-        let kin = forward_kinematics(&self.robot.model, &mut self.data, q).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q).map_err(|e| e.to_string())?;
         let mut best: Option<(f64, Vec3)> = None;
-        for (k, shape) in self.collisions.robot_shapes().iter().enumerate() {
+        for (k, shape) in self.ctx.collisions.robot_shapes().iter().enumerate() {
             if !moving.contains(&shape.body) {
                 continue;
             }
-            for o in 0..self.collisions.obstacles().len() {
+            for o in 0..self.ctx.collisions.obstacles().len() {
                 let a = ShapeRef::Robot(mcplan_geometry::RobotShapeId(k));
                 let b = ShapeRef::Obstacle(ObstacleId(o));
-                if let Some(p) = proximity(&self.collisions, &kin, a, b, 0.1).map_err(|e| e.to_string())?
+                if let Some(p) = proximity(&self.ctx.collisions, &kin, a, b, 0.1).map_err(|e| e.to_string())?
                     && best.is_none_or(|(d, _)| p.distance < d)
                 {
                     best = Some((p.distance, -p.normal));

@@ -7,17 +7,17 @@
 
 use mcplan_geometry::{CollisionModel, ObstacleId, RobotShapeId, ShapeRef, proximity};
 use mcplan_model::configuration::set_base_pose;
-use mcplan_model::math::{Iso3, Vec3, iso_from_quat, log3, quat_from_xyzw};
-use mcplan_model::shape::Geometry;
-use mcplan_model::{BodyId, Data, forward_kinematics};
-use mcplan_robot::{ContactId, ContactKind, Robot};
-use mcplan_scene::{Scene, Surface};
+use mcplan_model::math::{Vec3, iso_from_quat, log3, quat_from_xyzw};
+use mcplan_model::{BodyId, forward_kinematics};
+use mcplan_robot::{ContactId, ContactKind};
+use mcplan_scene::Surface;
 use mcplan_stability::SupportPolygon;
 use mcplan_trajectory::Motion;
-use nalgebra::{DVector, Rotation3, Translation3, Vector2};
+use nalgebra::{DVector, Rotation3, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::PlanError;
+use crate::context::{PlanningContext, SelfPairClass, Workspace, tree_neighbours};
 use crate::hold::touch_point;
 use crate::keyframe::{FREE_PENETRATION_TOLERANCE, PENETRATION_TOLERANCE, touch_points};
 
@@ -162,13 +162,14 @@ pub struct ValidationReport {
     pub failures: Vec<String>,
 }
 
-/// Checks `motion` for `robot` in `scene` at `settings.rate_hz`.
+/// Checks `motion` for the context's robot in its scene at `settings.rate_hz`.
 pub fn validate(
-    robot: &Robot,
-    scene: &Scene,
+    ctx: &PlanningContext<'_>,
+    ws: &mut Workspace,
     motion: &Motion,
     settings: &ValidationSettings,
 ) -> Result<ValidationReport, PlanError> {
+    let (robot, scene) = (ctx.robot, ctx.scene);
     let model = &robot.model;
     let invalid = |e: String| PlanError::Invalid(format!("validation: {e}"));
     motion.validate().map_err(|e| invalid(e.to_string()))?;
@@ -208,29 +209,10 @@ pub fn validate(
             Ok((c, s))
         })
         .collect::<Result<_, PlanError>>()?;
-    let mut cm = CollisionModel::from_model(model).map_err(|e| invalid(e.to_string()))?;
-    for o in &scene.obstacles {
-        cm.add_obstacle(&o.name, o.world_from_box(), &o.geometry())
-            .map_err(|e| invalid(e.to_string()))?;
-    }
-    // The ground as a slab under z = ground height.
-    let ground = Iso3::from_parts(
-        Translation3::new(0.0, 0.0, scene.ground.height - 0.5),
-        nalgebra::Rotation3::identity(),
-    );
-    cm.add_obstacle(
-        "ground",
-        ground,
-        &Geometry::Box {
-            half_extents: Vec3::new(50.0, 50.0, 0.5),
-        },
-    )
-    .map_err(|e| invalid(e.to_string()))?;
-    let ground_id = cm.obstacles().len() - 1;
-    let mut data = Data::new(model);
-    let self_pairs = self_collision_pairs(robot, &cm, &mut data)?;
-    // The exact collision model, built the first time two capsules overlap.
-    let mut exact: Option<Option<CollisionModel>> = None;
+    let cm = &ctx.collisions;
+    let ground_id = ctx.ground().0;
+    let data = &mut ws.data;
+    let self_pairs = ctx.self_pairs(SelfPairClass::NonAdjacent);
 
     let times = sample_times(motion.duration, settings.rate_hz);
     let n = motion.trajectory.joint_count();
@@ -276,7 +258,7 @@ pub fn validate(
                 .max_velocity
                 .max(vel[k].abs(), t, || motion.trajectory.joint_names[k].clone());
         }
-        let kin = forward_kinematics(model, &mut data, &q).map_err(|e| invalid(e.to_string()))?;
+        let kin = forward_kinematics(model, data, &q).map_err(|e| invalid(e.to_string()))?;
         // Supports held now, where they are, and the polygon they span.
         let mut points = Vec::new();
         let mut touching: Vec<BodyId> = Vec::new();
@@ -290,14 +272,11 @@ pub fn validate(
         for (p, (c, _)) in motion.contact_phases.iter().zip(&phases) {
             if p.start <= seg_end && p.end >= seg_start {
                 let body = model.frame(robot.contact(*c).frame).body;
-                for (b, body_b) in model.bodies.iter().enumerate() {
-                    if BodyId(b) == body
-                        || body_b.parent == Some(body)
-                        || model.bodies[body.0].parent == Some(BodyId(b))
-                    {
-                        touching.push(BodyId(b));
-                    }
-                }
+                touching.extend(
+                    (0..model.bodies.len())
+                        .map(BodyId)
+                        .filter(|&b| tree_neighbours(model, body, b)),
+                );
             }
         }
         for (k, (p, (c, surface))) in motion.contact_phases.iter().zip(&phases).enumerate() {
@@ -344,7 +323,7 @@ pub fn validate(
                 let what = || format!("{} / {}", shape.link, cm.obstacles()[o].name);
                 // A penetration too deep for parry's EPA to measure counts as a deep one (pairs
                 // not in closed form: mesh hulls, boxes).
-                let p = match proximity(&cm, &kin, a, b, CHECKED_DISTANCE) {
+                let p = match proximity(cm, &kin, a, b, CHECKED_DISTANCE) {
                     Ok(Some(p)) => p,
                     Ok(None) => continue,
                     Err(_) => mcplan_geometry::Proximity {
@@ -364,7 +343,7 @@ pub fn validate(
                 }
             }
         }
-        for &(a, b) in &self_pairs {
+        for &(a, b) in self_pairs {
             let (sa, sb) = (ShapeRef::Robot(a), ShapeRef::Robot(b));
             let (wa, wb) = (cm.world_from_shape(&kin, sa), cm.world_from_shape(&kin, sb));
             let (ra, rb) = (
@@ -374,12 +353,12 @@ pub fn validate(
             if (wa.translation.vector - wb.translation.vector).norm() > ra + rb {
                 continue;
             }
-            if let Some(p) = proximity(&cm, &kin, sa, sb, 0.0).map_err(|e| invalid(e.to_string()))? {
+            if let Some(p) = proximity(cm, &kin, sa, sb, 0.0).map_err(|e| invalid(e.to_string()))? {
                 let (la, lb) = (&cm.robot_shapes()[a.0].link, &cm.robot_shapes()[b.0].link);
                 let what = || format!("{la} / {lb}");
                 report.max_capsule_self_overlap.max(-p.distance, t, what);
                 // Capsules are conservative: confirmed on the exact geometry when there is one.
-                let depth = match exact.get_or_insert_with(|| exact_collision_model(robot)) {
+                let depth = match ctx.exact_collisions() {
                     Some(exact) => exact_link_penetration(exact, &kin, la, lb).map_err(invalid)?,
                     None => -p.distance,
                 };
@@ -477,11 +456,6 @@ fn no_overlap() -> Extreme {
     Extreme::new(0.0)
 }
 
-/// The robot's exact collision model (mesh hulls), if it has exact geometry that builds.
-fn exact_collision_model(robot: &Robot) -> Option<CollisionModel> {
-    CollisionModel::from_model(&robot.exact_collision_model()?).ok()
-}
-
 /// Deepest penetration (m, 0 when apart) between the exact shapes of links `a` and `b`.
 fn exact_link_penetration(
     exact: &CollisionModel,
@@ -496,41 +470,6 @@ fn exact_link_penetration(
         }
     }
     Ok(depth)
-}
-
-/// Pairs of robot shapes checked for self-penetration: on different bodies, not parent and
-/// child, and apart in the home posture (links the model draws overlapping, like a hip's
-/// small yaw and roll links, are excluded, as collision checkers do with a default matrix).
-fn self_collision_pairs(
-    robot: &Robot,
-    cm: &CollisionModel,
-    data: &mut Data,
-) -> Result<Vec<(RobotShapeId, RobotShapeId)>, PlanError> {
-    let model = &robot.model;
-    let kin = forward_kinematics(model, data, &robot.home).map_err(|e| PlanError::Invalid(e.to_string()))?;
-    let shapes = cm.robot_shapes();
-    let mut pairs = Vec::new();
-    for a in 0..shapes.len() {
-        for b in a + 1..shapes.len() {
-            let (ba, bb) = (shapes[a].body, shapes[b].body);
-            let adjacent = ba == bb || model.bodies[ba.0].parent == Some(bb) || model.bodies[bb.0].parent == Some(ba);
-            if adjacent {
-                continue;
-            }
-            let p = proximity(
-                cm,
-                &kin,
-                ShapeRef::Robot(RobotShapeId(a)),
-                ShapeRef::Robot(RobotShapeId(b)),
-                0.005,
-            )
-            .map_err(|e| PlanError::Invalid(e.to_string()))?;
-            if p.is_none() {
-                pairs.push((RobotShapeId(a), RobotShapeId(b)));
-            }
-        }
-    }
-    Ok(pairs)
 }
 
 /// `0, 1/rate, 2/rate, …` up to `duration`, and `duration` itself.

@@ -3,11 +3,15 @@
 use mcplan_geometry::{CollisionModel, ObstacleId, RobotShapeId, ShapeRef, proximity};
 use mcplan_model::{Data, forward_kinematics};
 use mcplan_plan::keyframe::PENETRATION_TOLERANCE;
-use mcplan_plan::{ContactSequence, KeyFramePlanner, KeyFrameSettings, KeyFrameStatus, retarget};
+use mcplan_plan::{ContactSequence, KeyFrameSettings, KeyFrameStatus, retarget};
 use mcplan_robot::ModelConfiguration;
 use mcplan_scene::Scene;
 use mcplan_stability::SupportPolygon;
 use nalgebra::Vector2;
+
+mod common;
+
+use common::keyframes_in;
 
 const DEMO: &str = include_str!("../../../demos/climb_box.toml");
 
@@ -112,10 +116,7 @@ fn retargeting_rejects_unknown_contacts_and_surfaces() {
 fn check_stable_keyframes(scene: &Scene) -> (usize, usize) {
     let robot = mcplan_robot::builtin("coman").unwrap();
     let seq = retarget(&demo(), &robot, scene).unwrap();
-    let k = KeyFramePlanner::new(&robot, scene, KeyFrameSettings::default())
-        .unwrap()
-        .plan(&seq)
-        .unwrap();
+    let k = keyframes_in(&robot, scene, &seq, KeyFrameSettings::default());
     assert_eq!(k.states.len(), 8);
     assert_eq!(k.states[0].status, KeyFrameStatus::Stable, "{:?}", k.states[0].reason);
     let model = &robot.model;
@@ -211,10 +212,7 @@ fn a_box_out_of_reach_skips_its_states_with_reasons() {
         .with_obstacle_height("box", 1.5)
         .unwrap();
     let seq = retarget(&demo(), &robot, &scene).unwrap();
-    let k = KeyFramePlanner::new(&robot, &scene, KeyFrameSettings::default())
-        .unwrap()
-        .plan(&seq)
-        .unwrap();
+    let k = keyframes_in(&robot, &scene, &seq, KeyFrameSettings::default());
     assert_eq!(k.states[0].status, KeyFrameStatus::Stable);
     for f in &k.states[1..] {
         assert_eq!(f.status, KeyFrameStatus::Skipped, "state {} on a 1.5 m box", f.index);
@@ -233,10 +231,7 @@ fn lbfgs_needs_no_more_iterations_than_gradient_descent_on_the_forearm_state() {
             method,
             ..KeyFrameSettings::default()
         };
-        KeyFramePlanner::new(&robot, &scene, settings)
-            .unwrap()
-            .plan(&seq)
-            .unwrap()
+        keyframes_in(&robot, &scene, &seq, settings)
     };
     let (gd, lbfgs) = (
         run(mcplan_plan::Method::GradientDescent),

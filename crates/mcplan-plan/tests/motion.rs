@@ -1,9 +1,13 @@
 //! The motion stage on the thesis climb: transitions, arcs, trajectory and validation.
 
 use mcplan_plan::{
-    ContactSequence, EllipseFit, KeyFramePlanner, KeyFrameSettings, MotionPlan, MotionPlanner, MotionSettings,
-    ValidationReport, ValidationSettings, retarget, validate,
+    ContactSequence, EllipseFit, KeyFrameSettings, MotionPlan, MotionSettings, ValidationReport, ValidationSettings,
+    retarget,
 };
+
+mod common;
+
+use common::{keyframes_in, motion_in, validate_in};
 
 const DEMO: &str = include_str!("../../../demos/climb_box.toml");
 
@@ -25,17 +29,11 @@ fn plan_demo(demo: &str, scene_name: &str, settings: MotionSettings) -> (MotionP
     let robot = mcplan_robot::builtin("coman").unwrap();
     let scene = mcplan_scene::builtin(scene_name).unwrap();
     let seq = retarget(&ContactSequence::from_toml(demo).unwrap(), &robot, &scene).unwrap();
-    let keyframes = KeyFramePlanner::new(&robot, &scene, KeyFrameSettings::default())
-        .unwrap()
-        .plan(&seq)
-        .unwrap();
+    let keyframes = keyframes_in(&robot, &scene, &seq, KeyFrameSettings::default());
     let t = std::time::Instant::now();
-    let plan = MotionPlanner::new(&robot, &scene, settings)
-        .unwrap()
-        .plan(&keyframes)
-        .unwrap();
+    let plan = motion_in(&robot, &scene, &keyframes, settings);
     let planned = t.elapsed();
-    let report = validate(&robot, &scene, &plan.motion, &ValidationSettings::default()).unwrap();
+    let report = validate_in(&robot, &scene, &plan.motion, &ValidationSettings::default()).unwrap();
     eprintln!(
         "{scene_name}: {} waypoints, {:.1} s, {} IK solves, motion {:.0} ms, validation {:.0} ms",
         plan.motion.trajectory.waypoints.len(),
@@ -248,26 +246,36 @@ fn bad_settings_and_mismatched_motions_are_errors() {
     let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
     let mut settings = MotionSettings::default();
     settings.trajectory.max_velocity = 0.0;
-    let err = MotionPlanner::new(&robot, &scene, settings).err().unwrap().to_string();
+    let ctx = mcplan_plan::PlanningContext::new(&robot, &scene).unwrap();
+    let mut ws = mcplan_plan::Workspace::new(&robot.model);
+    let keyframes = mcplan_plan::KeyFrames {
+        schema_version: Default::default(),
+        settings: KeyFrameSettings::default(),
+        states: Vec::new(),
+    };
+    let err = mcplan_plan::plan_motion(&ctx, &mut ws, &keyframes, &settings)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(err.contains("max_velocity") && !err.contains('\n'), "{err}");
     for rate in [0.0, -1.0, f64::NAN, 1e12] {
         let s = ValidationSettings {
             rate_hz: rate,
             ..ValidationSettings::default()
         };
-        let err = validate(&robot, &scene, &plan.motion, &s).unwrap_err().to_string();
+        let err = validate_in(&robot, &scene, &plan.motion, &s).unwrap_err().to_string();
         assert!(err.contains("rate") && !err.contains('\n'), "{rate}: {err}");
     }
     // A motion for another robot (29 DOF) is not validated against this one.
     let other = mcplan_robot::builtin("coman29").unwrap();
-    let err = validate(&other, &scene, &plan.motion, &ValidationSettings::default())
+    let err = validate_in(&other, &scene, &plan.motion, &ValidationSettings::default())
         .unwrap_err()
         .to_string();
     assert!(err.contains("joints"), "{err}");
     // A contact phase naming a surface the scene lacks.
     let mut motion = plan.motion.clone();
     motion.contact_phases[0].surface = "moon".into();
-    let err = validate(&robot, &scene, &motion, &ValidationSettings::default())
+    let err = validate_in(&robot, &scene, &motion, &ValidationSettings::default())
         .unwrap_err()
         .to_string();
     assert!(err.contains("moon"), "{err}");
@@ -291,7 +299,7 @@ fn capsule_self_overlap_is_confirmed_on_the_mesh_hulls() {
     let mut capsules_only = mcplan_robot::builtin("coman").unwrap();
     capsules_only.exact_collisions = None;
     let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
-    let without = validate(&capsules_only, &scene, &plan.motion, &ValidationSettings::default()).unwrap();
+    let without = validate_in(&capsules_only, &scene, &plan.motion, &ValidationSettings::default()).unwrap();
     assert_eq!(without.max_self_penetration, without.max_capsule_self_overlap);
     assert!((without.max_capsule_self_overlap.value - r.max_capsule_self_overlap.value).abs() < 1e-12);
     assert!(!without.passed);
@@ -376,7 +384,7 @@ fn a_point_contact_whose_link_tilts_is_reported_rolling_r_theta() {
     let cp = robot.contact(robot.contact_id("LHand").unwrap());
     let theta = 0.2;
     let (motion, _) = hand_turned(&mcplan_model::math::Vec3::x_axis(), theta, "ground");
-    let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
+    let r = validate_in(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
     let expected = cp.radius * theta;
     assert!(
         (r.max_contact_rolling.value - expected).abs() < 1e-9,
@@ -402,7 +410,7 @@ fn a_point_contact_turning_about_the_normal_is_reported_spinning_by_its_angle() 
     let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
     let phi = 0.3;
     let (motion, _) = hand_turned(&mcplan_model::math::Vec3::z_axis(), -phi, "ground");
-    let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
+    let r = validate_in(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
     assert!(
         (r.max_contact_spin.value - phi).abs() < 1e-9,
         "{:?} vs {phi}",
@@ -421,7 +429,7 @@ fn a_support_beyond_its_surfaces_edge_is_refused() {
     let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
     let (motion, centre) = hand_turned(&mcplan_model::math::Vec3::z_axis(), 0.0, "box.top");
     assert!(centre.x < 0.23 && centre.y.abs() < 0.6, "{centre:?}");
-    let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
+    let r = validate_in(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
     let expected = 0.23 - centre.x;
     assert!(
         (r.max_off_surface.value - expected).abs() < 1e-9,
@@ -438,7 +446,7 @@ fn a_support_beyond_its_surfaces_edge_is_refused() {
     );
     // On the ground, which has no edges, the same hand is on its surface.
     let (motion, _) = hand_turned(&mcplan_model::math::Vec3::z_axis(), 0.0, "ground");
-    let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
+    let r = validate_in(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
     assert_eq!(r.max_off_surface.value, 0.0, "{:?}", r.max_off_surface);
 }
 
@@ -538,7 +546,7 @@ fn a_sole_that_moves_slips_by_its_move() {
         end: motion.duration,
         ..foot
     }];
-    let r = validate(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
+    let r = validate_in(&robot, &scene, &motion, &ValidationSettings::default()).unwrap();
     assert!(
         (r.max_contact_slip.value - 0.01).abs() < 1e-6,
         "{:?}",

@@ -1,7 +1,7 @@
 //! Planner settings as a file: partial files keep the defaults, bad values are named by
 //! their path, and each stage refuses bad settings before it starts.
 
-use mcplan_plan::{KeyFramePlanner, MotionPlanner, PlanSettings};
+use mcplan_plan::{ContactSequence, KeyFrames, PlanSettings, PlanningContext, Workspace, plan_keyframes, plan_motion};
 
 #[test]
 fn a_partial_file_keeps_every_other_default() {
@@ -102,8 +102,20 @@ fn bad_values_are_named_and_refused_by_the_stages() {
     // The defaults pass every stage's check (so a refusal below is the spoiled value's).
     let defaults = PlanSettings::default();
     defaults.validate().unwrap();
-    KeyFramePlanner::new(&robot, &scene, defaults.keyframes).unwrap();
-    MotionPlanner::new(&robot, &scene, defaults.motion).unwrap();
+    // Each stage checks its settings before it reads its input: given none, it returns an
+    // empty answer or its own complaint about the input.
+    let ctx = PlanningContext::new(&robot, &scene).unwrap();
+    let mut ws = Workspace::new(&robot.model);
+    let mut empty = ContactSequence::from_toml(include_str!("../../../demos/climb_box.toml")).unwrap();
+    empty.states.clear();
+    let no_keyframes = KeyFrames {
+        schema_version: Default::default(),
+        settings: defaults.keyframes,
+        states: Vec::new(),
+    };
+    assert!(plan_keyframes(&ctx, &mut ws, &empty, &defaults.keyframes).is_ok());
+    let e = plan_motion(&ctx, &mut ws, &no_keyframes, &defaults.motion).unwrap_err();
+    assert!(e.to_string().contains("no stable key-frame"), "{e}");
     for (path, must, spoil) in cases {
         let mut s = PlanSettings::default();
         spoil(&mut s);
@@ -111,16 +123,14 @@ fn bad_values_are_named_and_refused_by_the_stages() {
         assert!(e.contains(&format!("setting {path} must be")), "{path}: {e}");
         assert!(e.contains(must), "{path}: {e}");
         if path.starts_with("keyframes") {
-            let e = KeyFramePlanner::new(&robot, &scene, s.keyframes)
-                .err()
-                .expect(path)
+            let e = plan_keyframes(&ctx, &mut ws, &empty, &s.keyframes)
+                .expect_err(path)
                 .to_string();
             assert!(e.contains(path), "{path}: {e}");
         }
         if path.starts_with("motion") {
-            let e = MotionPlanner::new(&robot, &scene, s.motion)
-                .err()
-                .expect(path)
+            let e = plan_motion(&ctx, &mut ws, &no_keyframes, &s.motion)
+                .expect_err(path)
                 .to_string();
             assert!(e.contains(path), "{path}: {e}");
         }

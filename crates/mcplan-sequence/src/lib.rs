@@ -69,10 +69,16 @@ impl ContactState {
     }
 }
 
+/// The format version of a contact sequence (`contact_sequence.json`, authored demonstrations).
+pub type SequenceFormat = mcplan_math::FormatVersion<1, 0>;
+
 /// A contact sequence `CS = (C0, Q0) … (Cn, Qn)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContactSequence {
+    /// The format version (optional in an authored file).
+    #[serde(default)]
+    pub schema_version: SequenceFormat,
     /// Where it came from: `"authored"`, or the motion-capture file it was detected in.
     pub source: String,
     /// Free text.

@@ -11,7 +11,6 @@ use crate::{Trajectory, TrajectoryError};
 
 /// A base placement: world position (m) and orientation `[x, y, z, w]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct BasePlacement {
     /// World position (m).
     pub position: [f64; 3],
@@ -21,7 +20,6 @@ pub struct BasePlacement {
 
 /// A configuration as files write it (DESIGN.md §2): base pose and joints by name.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct NamedConfiguration {
     /// Base pose.
     pub base: BasePlacement,
@@ -31,7 +29,6 @@ pub struct NamedConfiguration {
 
 /// One contact point supporting the robot over a time interval.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct SupportInterval {
     /// The robot's contact point (`LFoot`, `RElbow` …).
     pub contact: String,
@@ -62,7 +59,6 @@ pub enum WaypointKind {
 
 /// Label of one waypoint: its kind and the contact-sequence state it leads to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct WaypointLabel {
     /// Kind of posture.
     pub kind: WaypointKind,
@@ -70,10 +66,16 @@ pub struct WaypointLabel {
     pub state: usize,
 }
 
-/// A planned whole-body motion: `motion.json`.
+/// The format version of `motion.json`.
+pub type MotionFormat = mcplan_math::FormatVersion<1, 0>;
+
+/// A planned whole-body motion: `motion.json`. Machine-written: a reader ignores fields it
+/// does not know (a newer minor version's).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct Motion {
+    /// The format version.
+    #[serde(default)]
+    pub schema_version: MotionFormat,
     /// The robot the motion is for (profile name).
     pub robot: String,
     /// Total duration (s), the trajectory's.
@@ -207,6 +209,7 @@ mod tests {
             },
         ];
         Motion {
+            schema_version: Default::default(),
             robot: "test".into(),
             duration: traj.duration(),
             initial_configuration: NamedConfiguration {

@@ -61,7 +61,6 @@ pub struct Trajectory {
 
 /// The serialized form of a [`Trajectory`], validated on the way in.
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
 struct RawTrajectory {
     joint_names: Vec<String>,
     knots: Vec<f64>,

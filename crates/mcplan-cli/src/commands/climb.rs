@@ -9,8 +9,9 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use mcplan_plan::{
-    ContactSequence, KeyFramePlanner, KeyFrameSettings, KeyFrameStatus, KeyFrames, Method, MotionPlan, MotionPlanner,
-    MotionSettings, PlanSettings, StopRule, ValidationReport, ValidationSettings, retarget, validate,
+    ContactSequence, KeyFrameSettings, KeyFrameStatus, KeyFrames, Method, MotionPlan, MotionSettings, Plan,
+    PlanFailure, PlanSettings, PlanStats, PlanTimings, PlanningContext, Stage, StopRule, TransitionsFile,
+    ValidationReport, ValidationSettings, Workspace, plan_observed,
 };
 use mcplan_scene::Scene;
 use mcplan_trajectory::TrajectorySettings;
@@ -22,25 +23,30 @@ use crate::args::{MethodArg, StopArg};
 /// The shipped demonstration, compiled in so `mcplan climb` needs no files.
 pub(crate) const DEFAULT_DEMO: &str = include_str!("../../../../demos/climb_box.toml");
 
+/// The format version of `summary.json`.
+type SummaryFormat = mcplan_model::math::FormatVersion<1, 0>;
+
 #[derive(Serialize)]
 struct Summary<'a> {
+    schema_version: SummaryFormat,
     robot: &'a str,
     scene: String,
     demonstration: String,
     method: Method,
     states: usize,
     stable: usize,
-    total_ms: f64,
-    /// Wall time of each stage (ms).
-    stages_ms: StageTimes,
     keyframes: Vec<Row>,
     transitions: usize,
     moves: usize,
     waypoints: usize,
     duration_s: f64,
+    /// IK solves and iterations of each stage.
+    stats: PlanStats,
     validation: ValidationReport,
     /// The simulated execution (absent with --no-simulate).
     simulation: Option<SimulationSummary>,
+    /// What made this plan: mcplan's build, the settings, the inputs.
+    provenance: Provenance,
 }
 
 /// What `summary.json` says of the simulation (the whole report is `simulation.json`).
@@ -52,16 +58,60 @@ struct SimulationSummary {
     contact_losses: usize,
     unplanned_contacts: usize,
     tracking_rms_max: f64,
-    real_time_factor: f64,
 }
 
-#[derive(Serialize, Default, Clone, Copy)]
-struct StageTimes {
-    retarget: f64,
-    keyframes: f64,
-    motion: f64,
-    validation: f64,
-    simulation: f64,
+/// What made a plan.
+#[derive(Serialize)]
+struct Provenance {
+    /// mcplan's version and the commit it was built from.
+    mcplan: Build,
+    /// The planner's settings.
+    settings: PlanSettings,
+    /// The simulation's settings (absent with --no-simulate).
+    simulation_settings: Option<mcplan_sim::SimulationSettings>,
+    /// SHA-256 of each input: the robot's profile and URDF texts, the scene's TOML, the
+    /// demonstration's file (and the mapping's, for a recording).
+    inputs: Inputs,
+}
+
+#[derive(Serialize)]
+struct Build {
+    version: &'static str,
+    commit: &'static str,
+}
+
+#[derive(Serialize)]
+struct Inputs {
+    robot: Input,
+    scene: Input,
+    demonstration: Input,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mapping: Option<Input>,
+}
+
+/// An input as named on the command line, and the hash of what was read.
+#[derive(Serialize)]
+struct Input {
+    name: String,
+    sha256: String,
+}
+
+/// The format version of `timings.json`.
+type TimingsFormat = mcplan_model::math::FormatVersion<1, 0>;
+
+/// `timings.json`: every wall time of the run, and nothing else (the rest of the folder
+/// depends only on the inputs and settings).
+#[derive(Serialize)]
+struct Timings<'a> {
+    schema_version: TimingsFormat,
+    /// The whole run (ms).
+    total_ms: f64,
+    /// The planning stages.
+    plan: &'a PlanTimings,
+    /// The simulation (ms), if it ran.
+    simulation_ms: Option<f64>,
+    /// Simulated over wall time, if it ran.
+    real_time_factor: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -73,7 +123,6 @@ struct Row {
     cost: f64,
     projection_distances: Vec<(String, f64)>,
     iterations: usize,
-    time_ms: f64,
 }
 
 /// What `mcplan climb` was asked.
@@ -110,19 +159,35 @@ pub struct Options<'a> {
     pub json: bool,
 }
 
-/// Plans and reports; fails (non-zero exit) when too few states are stable to climb.
-pub fn run(o: &Options) -> Result<String> {
-    let (robot_spec, scene_spec, demo, out, json) = (o.robot, o.scene, o.demo, o.out, o.json);
-    // Read before planning: a bad file stops the run before anything is written.
-    let sim_settings = crate::io::read_simulation_settings(o.sim_settings)?;
-    let settings = plan_settings(o)?;
-    let robot = crate::io::load_robot(robot_spec)?;
-    let scene = crate::io::load_scene(scene_spec)?;
-    let (sequence, demo_name) = match (demo, o.mapping) {
-        (Some(path), Some(mapping)) => (
-            recording_sequence(path, mapping, &robot, &scene)?,
-            path.display().to_string(),
-        ),
+/// The demonstration to plan from, its display name and its provenance.
+struct Demonstration {
+    sequence: ContactSequence,
+    name: String,
+    input: Input,
+    mapping: Option<Input>,
+}
+
+/// Reads the demonstration: a recording with its mapping, a contact sequence file, or the
+/// shipped one.
+fn demonstration(o: &Options, robot: &mcplan_robot::Robot, scene: &Scene) -> Result<Demonstration> {
+    let named = |name: String, bytes: &[u8]| Input {
+        sha256: crate::io::sha256(&[bytes]),
+        name,
+    };
+    Ok(match (o.demo, o.mapping) {
+        (Some(path), Some(mapping)) => {
+            let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+            let mapping_input = Input {
+                name: mapping.to_string(),
+                sha256: crate::io::sha256(&[crate::io::mapping_source(mapping)?.as_bytes()]),
+            };
+            Demonstration {
+                sequence: recording_sequence(path, mapping, robot, scene)?,
+                name: path.display().to_string(),
+                input: named(path.display().to_string(), &bytes),
+                mapping: Some(mapping_input),
+            }
+        }
         (Some(path), None) => {
             let text = crate::io::read_text(path)?;
             let seq = if path.extension().is_some_and(|e| e == "json") {
@@ -131,80 +196,86 @@ pub fn run(o: &Options) -> Result<String> {
                 ContactSequence::from_toml(&text)
             }
             .with_context(|| format!("{}", path.display()))?;
-            (seq, path.display().to_string())
+            Demonstration {
+                sequence: seq,
+                name: path.display().to_string(),
+                input: named(path.display().to_string(), text.as_bytes()),
+                mapping: None,
+            }
         }
-        (None, _) => (
-            ContactSequence::from_toml(DEFAULT_DEMO)?,
-            "demos/climb_box.toml (built in)".to_string(),
-        ),
-    };
+        (None, _) => Demonstration {
+            sequence: ContactSequence::from_toml(DEFAULT_DEMO)?,
+            name: "demos/climb_box.toml (built in)".to_string(),
+            input: named("demos/climb_box.toml (built in)".into(), DEFAULT_DEMO.as_bytes()),
+            mapping: None,
+        },
+    })
+}
+
+/// Plans and reports; fails (non-zero exit) when too few states are stable to climb.
+pub fn run(o: &Options) -> Result<String> {
+    let (out, json) = (o.out, o.json);
+    let run_start = Instant::now();
+    // Read before planning: a bad file stops the run before anything is written.
+    let sim_settings = crate::io::read_simulation_settings(o.sim_settings)?;
+    let settings = plan_settings(o)?;
+    let robot = crate::io::load_robot_sourced(o.robot)?;
+    let scene = crate::io::load_scene_sourced(o.scene)?;
+    let demo = demonstration(o, &robot.value, &scene.value)?;
     if !(o.rate.is_finite() && o.rate > 0.0) {
         bail!("--rate must be a positive number of Hz, not {}", o.rate);
     }
+    let (robot_input, scene_input) = (
+        Input {
+            name: o.robot.to_string(),
+            sha256: robot.sha256,
+        },
+        Input {
+            name: o.scene.to_string(),
+            sha256: scene.sha256,
+        },
+    );
+    let (robot, scene) = (robot.value, scene.value);
+    let scene_label = scene.name.clone().unwrap_or_else(|| o.scene.to_string());
+    let header = |keyframes_ms: f64| TableHeader {
+        robot: &robot.profile.name,
+        scene: &scene_label,
+        demonstration: &demo.name,
+        method: settings.keyframes.method,
+        keyframes_ms,
+    };
     let progress = stage_bar();
-    let start = Instant::now();
-    let mut times = StageTimes::default();
-    progress.set_message("retargeting the demonstration");
-    let retargeted = retarget(&sequence, &robot, &scene)?;
-    times.retarget = lap(&start, 0.0);
-    progress.inc(1);
-    progress.set_message("optimising contacts into key-frames");
-    let keyframes = KeyFramePlanner::new(&robot, &scene, settings.keyframes)?.plan(&retargeted)?;
-    times.keyframes = lap(&start, times.retarget);
-    progress.inc(1);
-    // A climb that fails from here on still shows its key-frame table (text output): which
-    // states were skipped, and why, is what one needs to mend the demonstration.
-    let scene_label = scene.name.clone().unwrap_or_else(|| scene_spec.to_string());
-    let with_keyframes = |error: anyhow::Error| -> anyhow::Error {
-        if json {
-            return error;
-        }
-        let mut output = String::new();
-        let rows = keyframe_rows(&keyframes);
-        let header = TableHeader {
-            robot: &robot.model.name,
-            scene: &scene_label,
-            demonstration: &demo_name,
-            method: settings.keyframes.method,
-            total_ms: start.elapsed().as_secs_f64() * 1e3,
-        };
-        write_keyframes(&mut output, &header, &rows);
-        Partial { output, error }.into()
-    };
-    if let Err(e) = check_climbable(&keyframes) {
-        progress.finish_and_clear();
-        if let Some(dir) = out {
-            write_plan(dir, &retargeted, &keyframes, None)?;
-        }
-        return Err(with_keyframes(e));
-    }
-    progress.set_message("transitions and collision-free motion");
-    let plan = MotionPlanner::new(&robot, &scene, settings.motion)?.plan(&keyframes);
-    times.motion = lap(&start, times.retarget + times.keyframes);
-    progress.inc(1);
-    let plan = match plan {
-        Ok(p) => p,
-        Err(e) => {
+    let ctx = PlanningContext::new(&robot, &scene)?;
+    let mut ws = Workspace::new(&robot.model);
+    let planned = plan_observed(&ctx, &mut ws, &demo.sequence, &settings, &mut |stage| {
+        progress.set_position(stage as u64);
+        progress.set_message(match stage {
+            Stage::Settings | Stage::Retarget => "retargeting the demonstration",
+            Stage::KeyFrames => "optimising contacts into key-frames",
+            Stage::Motion => "transitions and collision-free motion",
+            Stage::Validation => "validating the trajectory at 100 Hz",
+        });
+    });
+    let plan = match planned {
+        Ok(plan) => plan,
+        Err(failure) => {
             progress.finish_and_clear();
-            return Err(with_keyframes(e.into()));
+            return Err(failed(o, failure, &header));
         }
     };
-    progress.set_message("validating the trajectory at 100 Hz");
-    let validation = validate(&robot, &scene, &plan.motion, &settings.validation)?;
-    times.validation = lap(&start, times.retarget + times.keyframes + times.motion);
-    progress.inc(1);
     let simulation = if o.simulate {
+        progress.set_position(4);
         progress.set_message(format!(
             "simulating {:.0} s at {:.0} Hz ({})",
-            plan.motion.duration,
+            plan.motion.motion.duration,
             sim_settings.rate_hz,
             sim_settings.engine.name()
         ));
-        let before = times.retarget + times.keyframes + times.motion + times.validation;
-        let report = mcplan_sim::simulate(&robot, &scene, &plan.motion, &sim_settings);
-        times.simulation = lap(&start, before);
+        let start = Instant::now();
+        let report = mcplan_sim::simulate(&robot, &scene, &plan.motion.motion, &sim_settings);
+        let ms = start.elapsed().as_secs_f64() * 1e3;
         match report {
-            Ok(r) => Some(r),
+            Ok(r) => Some((r, ms)),
             Err(e) => {
                 progress.finish_and_clear();
                 return Err(e.into());
@@ -213,34 +284,46 @@ pub fn run(o: &Options) -> Result<String> {
     } else {
         None
     };
-    progress.inc(1);
     progress.finish_and_clear();
-    let total_ms = start.elapsed().as_secs_f64() * 1e3;
 
+    let provenance = Provenance {
+        mcplan: BUILD,
+        settings,
+        simulation_settings: o.simulate.then(|| sim_settings.clone()),
+        inputs: Inputs {
+            robot: robot_input,
+            scene: scene_input,
+            demonstration: demo.input,
+            mapping: demo.mapping,
+        },
+    };
     let summary = summarise(
-        &robot.model.name,
-        &scene,
-        scene_spec,
-        demo_name,
-        settings.keyframes.method,
-        &keyframes,
+        &robot.profile.name,
+        scene_label.clone(),
+        demo.name.clone(),
         &plan,
-        validation,
-        simulation.as_ref(),
-        total_ms,
-        times,
+        simulation.as_ref().map(|(r, _)| r),
+        provenance,
     );
+    let timings = Timings {
+        schema_version: TimingsFormat::CURRENT,
+        total_ms: run_start.elapsed().as_secs_f64() * 1e3,
+        plan: &plan.timings,
+        simulation_ms: simulation.as_ref().map(|(_, ms)| *ms),
+        real_time_factor: simulation.as_ref().map(|(r, _)| r.real_time_factor),
+    };
     if let Some(dir) = out {
         write_plan(
             dir,
-            &retargeted,
-            &keyframes,
+            &plan.sequence,
+            &plan.keyframes,
+            &timings,
             Some(Written {
-                plan: &plan,
+                plan: &plan.motion,
                 summary: &summary,
                 rate: o.rate,
                 scene: &scene,
-                simulation: simulation.as_ref(),
+                simulation: simulation.as_ref().map(|(r, _)| r),
                 model: &robot.model,
             }),
         )?;
@@ -248,9 +331,57 @@ pub fn run(o: &Options) -> Result<String> {
     let text = if json {
         serde_json::to_string_pretty(&summary)? + "\n"
     } else {
-        table(&summary)
+        table(
+            &summary,
+            &plan.timings,
+            &header(plan.timings.keyframes_ms),
+            &sim_settings,
+            &timings,
+        )
     };
     Ok(text)
+}
+
+/// mcplan's version and commit.
+const BUILD: Build = Build {
+    version: env!("CARGO_PKG_VERSION"),
+    commit: env!("MCPLAN_COMMIT"),
+};
+
+/// The error of a plan that failed: after the key-frame table (text output) when the
+/// key-frames were made, since which states were skipped, and why, is what one needs to mend
+/// the demonstration. Too few stable key-frames still writes them to the plan folder.
+fn failed<'h>(o: &Options, failure: Box<PlanFailure>, header: &dyn Fn(f64) -> TableHeader<'h>) -> anyhow::Error {
+    let Some(keyframes) = &failure.keyframes else {
+        return failure.error.into();
+    };
+    if failure.stage == Stage::KeyFrames
+        && let (Some(dir), Some(sequence)) = (o.out, &failure.sequence)
+    {
+        let timings = Timings {
+            schema_version: TimingsFormat::CURRENT,
+            total_ms: failure.timings.total_ms(),
+            plan: &failure.timings,
+            simulation_ms: None,
+            real_time_factor: None,
+        };
+        if let Err(e) = write_plan(dir, sequence, keyframes, &timings, None) {
+            return e;
+        }
+    }
+    let error = anyhow::Error::from(failure.error);
+    if o.json {
+        return error;
+    }
+    let mut output = String::new();
+    let times = &failure.timings.keyframe_states_ms;
+    write_keyframes(
+        &mut output,
+        &header(failure.timings.keyframes_ms),
+        &keyframe_rows(keyframes),
+        times,
+    );
+    Partial { output, error }.into()
 }
 
 /// The contact sequence of a motion-capture recording on the scene's surfaces, scaled to the
@@ -299,35 +430,6 @@ fn stage_bar() -> ProgressBar {
         bar.set_style(style);
     }
     bar
-}
-
-/// Milliseconds since `start`, less what earlier stages took.
-fn lap(start: &Instant, before_ms: f64) -> f64 {
-    start.elapsed().as_secs_f64() * 1e3 - before_ms
-}
-
-/// The climb needs its final state (on the obstacle) and at least half of all states stable.
-fn check_climbable(k: &KeyFrames) -> Result<()> {
-    let stable = k.stable().count();
-    let last = k.states.last().map(|s| s.status);
-    if last != Some(KeyFrameStatus::Stable) || 2 * stable < k.states.len() {
-        let reasons: Vec<String> = k
-            .states
-            .iter()
-            .filter_map(|s| s.reason.as_ref().map(|r| format!("state {}: {r}", s.index)))
-            .collect();
-        bail!(
-            "too few stable key-frames to climb ({stable} of {}; the last is {}): {}",
-            k.states.len(),
-            if last == Some(KeyFrameStatus::Stable) {
-                "stable"
-            } else {
-                "skipped"
-            },
-            reasons.join("; ")
-        );
-    }
-    Ok(())
 }
 
 /// The planner's settings: a `--plan-settings` file (keys left out keep their defaults; the
@@ -381,19 +483,27 @@ struct Written<'a> {
     model: &'a mcplan_model::Model,
 }
 
-fn write_plan(dir: &Path, sequence: &ContactSequence, keyframes: &KeyFrames, motion: Option<Written>) -> Result<()> {
+fn write_plan(
+    dir: &Path,
+    sequence: &ContactSequence,
+    keyframes: &KeyFrames,
+    timings: &Timings,
+    motion: Option<Written>,
+) -> Result<()> {
     // Serialise everything first, then write: a failure leaves no half-written folder behind.
     let mut files = vec![
         ("contact_sequence.json", serde_json::to_string_pretty(sequence)? + "\n"),
         ("keyframes.json", serde_json::to_string_pretty(keyframes)? + "\n"),
+        ("timings.json", serde_json::to_string_pretty(timings)? + "\n"),
     ];
     if let Some(w) = motion {
         let mut csv = Vec::new();
         w.plan.motion.trajectory.write_csv(w.rate, &mut csv)?;
-        files.push((
-            "transitions.json",
-            serde_json::to_string_pretty(&w.plan.transitions)? + "\n",
-        ));
+        let transitions = TransitionsFile {
+            schema_version: Default::default(),
+            transitions: w.plan.transitions.clone(),
+        };
+        files.push(("transitions.json", serde_json::to_string_pretty(&transitions)? + "\n"));
         files.push(("motion.json", serde_json::to_string_pretty(&w.plan.motion)? + "\n"));
         files.push(("trajectory.csv", String::from_utf8(csv)?));
         // The scene the plan is for, so `mcplan simulate --plan DIR` runs it there.
@@ -418,34 +528,29 @@ fn write_plan(dir: &Path, sequence: &ContactSequence, keyframes: &KeyFrames, mot
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
 fn summarise<'a>(
     robot: &'a str,
-    scene: &Scene,
-    scene_spec: &str,
+    scene: String,
     demonstration: String,
-    method: Method,
-    k: &KeyFrames,
-    plan: &MotionPlan,
-    validation: ValidationReport,
+    plan: &Plan,
     simulation: Option<&mcplan_sim::SimulationReport>,
-    total_ms: f64,
-    stages_ms: StageTimes,
+    provenance: Provenance,
 ) -> Summary<'a> {
+    let (k, motion) = (&plan.keyframes, &plan.motion);
     Summary {
+        schema_version: SummaryFormat::CURRENT,
         robot,
-        scene: scene.name.clone().unwrap_or_else(|| scene_spec.to_string()),
+        scene,
         demonstration,
-        method,
+        method: k.settings.method,
         states: k.states.len(),
         stable: k.stable().count(),
-        total_ms,
-        stages_ms,
-        transitions: plan.transitions.len(),
-        moves: plan.transitions.iter().map(|t| t.moves.len()).sum(),
-        waypoints: plan.motion.trajectory.waypoints.len(),
-        duration_s: plan.motion.duration,
-        validation,
+        transitions: motion.transitions.len(),
+        moves: motion.transitions.iter().map(|t| t.moves.len()).sum(),
+        waypoints: motion.motion.trajectory.waypoints.len(),
+        duration_s: motion.motion.duration,
+        stats: plan.stats,
+        validation: plan.validation.clone(),
         simulation: simulation.map(|r| SimulationSummary {
             success: r.success,
             outcome: r.outcome.clone(),
@@ -453,9 +558,9 @@ fn summarise<'a>(
             contact_losses: r.contact_losses.len(),
             unplanned_contacts: r.unplanned_contacts.len(),
             tracking_rms_max: r.tracking_rms_max,
-            real_time_factor: r.real_time_factor,
         }),
         keyframes: keyframe_rows(k),
+        provenance,
     }
 }
 
@@ -474,7 +579,6 @@ fn keyframe_rows(k: &KeyFrames) -> Vec<Row> {
                 .map(|c| (c.name.clone(), c.projection_distance))
                 .collect(),
             iterations: s.iterations,
-            time_ms: s.time_ms,
         })
         .collect()
 }
@@ -485,11 +589,13 @@ struct TableHeader<'a> {
     scene: &'a str,
     demonstration: &'a str,
     method: Method,
-    total_ms: f64,
+    /// The key-frame stage's time (ms).
+    keyframes_ms: f64,
 }
 
 /// The header line and one row per key-frame (with the reason a skipped one was skipped).
-fn write_keyframes(t: &mut String, h: &TableHeader, rows: &[Row]) {
+/// `times_ms` is each state's time, when known.
+fn write_keyframes(t: &mut String, h: &TableHeader, rows: &[Row], times_ms: &[f64]) {
     let stable = rows.iter().filter(|r| r.status == KeyFrameStatus::Stable).count();
     let _ = writeln!(
         t,
@@ -500,14 +606,14 @@ fn write_keyframes(t: &mut String, h: &TableHeader, rows: &[Row]) {
         h.method,
         stable,
         rows.len(),
-        h.total_ms
+        h.keyframes_ms
     );
     let _ = writeln!(
         t,
         "{:>5}  {:<8} {:>8} {:>5} {:>8}  contacts (d, m)",
         "state", "status", "Ls", "iter", "ms"
     );
-    for r in rows {
+    for (k, r) in rows.iter().enumerate() {
         let d: Vec<String> = r
             .projection_distances
             .iter()
@@ -520,7 +626,7 @@ fn write_keyframes(t: &mut String, h: &TableHeader, rows: &[Row]) {
             format!("{:?}", r.status).to_lowercase(),
             r.cost,
             r.iterations,
-            r.time_ms,
+            times_ms.get(k).copied().unwrap_or(f64::NAN),
             d.join(", ")
         );
         if let Some(reason) = &r.reason {
@@ -529,22 +635,27 @@ fn write_keyframes(t: &mut String, h: &TableHeader, rows: &[Row]) {
     }
 }
 
-fn table(s: &Summary) -> String {
+fn table(
+    s: &Summary,
+    st: &PlanTimings,
+    header: &TableHeader,
+    sim_settings: &mcplan_sim::SimulationSettings,
+    timings: &Timings,
+) -> String {
     let mut t = String::new();
-    let header = TableHeader {
-        robot: s.robot,
-        scene: &s.scene,
-        demonstration: &s.demonstration,
-        method: s.method,
-        total_ms: s.total_ms,
-    };
-    write_keyframes(&mut t, &header, &s.keyframes);
-    let st = &s.stages_ms;
+    write_keyframes(&mut t, header, &s.keyframes, &st.keyframe_states_ms);
     let _ = writeln!(
         t,
         "motion: {} transitions, {} contact moves, {} postures, {:.1} s of trajectory \
          (stages: retarget {:.1} ms, key-frames {:.1} ms, motion {:.1} ms, validation {:.1} ms)",
-        s.transitions, s.moves, s.waypoints, s.duration_s, st.retarget, st.keyframes, st.motion, st.validation
+        s.transitions,
+        s.moves,
+        s.waypoints,
+        s.duration_s,
+        st.retarget_ms,
+        st.keyframes_ms,
+        st.motion_ms,
+        st.validation_ms
     );
     let v = &s.validation;
     let _ = writeln!(
@@ -632,14 +743,16 @@ fn table(s: &Summary) -> String {
     if let Some(sim) = &s.simulation {
         let _ = writeln!(
             t,
-            "simulation (rapier, 1 kHz, {:.1} s): {} — {}; {} contact losses, {} unplanned contacts, worst tracking RMS {:.3} rad, {:.1}× real time",
-            st.simulation / 1e3,
+            "simulation ({}, {} Hz, {:.1} s): {} — {}; {} contact losses, {} unplanned contacts, worst tracking RMS {:.3} rad, {:.1}× real time",
+            sim_settings.engine.name(),
+            sim_settings.rate_hz,
+            timings.simulation_ms.unwrap_or(0.0) / 1e3,
             if sim.success { "success" } else { "FAILED" },
             sim.outcome,
             sim.contact_losses,
             sim.unplanned_contacts,
             sim.tracking_rms_max,
-            sim.real_time_factor
+            timings.real_time_factor.unwrap_or(0.0)
         );
     }
     t

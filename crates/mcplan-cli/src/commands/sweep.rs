@@ -8,7 +8,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use mcplan_plan::{ContactSequence, KeyFramePlanner, MotionPlanner, PlanSettings, retarget};
+use mcplan_plan::{ContactSequence, Plan, PlanSettings, PlanningContext, Workspace};
 use mcplan_scene::Scene;
 use mcplan_sim::{SimulationSettings, simulate};
 use rayon::prelude::*;
@@ -51,6 +51,8 @@ struct Row {
     height: f64,
     perturbation: String,
     planned: bool,
+    /// The plan passed its validation.
+    validated: bool,
     success: bool,
     fell: Option<f64>,
     contact_losses: usize,
@@ -181,32 +183,31 @@ pub fn run(o: &Options) -> Result<String> {
     Ok(table(&rows))
 }
 
+/// The plan at one height, through the whole pipeline (a plan that fails its validation is
+/// still executed, and the row says so).
 fn plan(
     robot: &mcplan_robot::Robot,
     scene: &Scene,
     sequence: &ContactSequence,
     settings: &PlanSettings,
-) -> Result<mcplan_plan::MotionPlan, String> {
-    let seq = retarget(sequence, robot, scene).map_err(|e| e.to_string())?;
-    let keyframes = KeyFramePlanner::new(robot, scene, settings.keyframes)
-        .and_then(|mut p| p.plan(&seq))
-        .map_err(|e| e.to_string())?;
-    MotionPlanner::new(robot, scene, settings.motion)
-        .and_then(|mut p| p.plan(&keyframes))
-        .map_err(|e| e.to_string())
+) -> Result<Plan, String> {
+    let ctx = PlanningContext::new(robot, scene).map_err(|e| e.to_string())?;
+    let mut ws = Workspace::new(&robot.model);
+    mcplan_plan::plan(&ctx, &mut ws, sequence, settings).map_err(|e| e.to_string())
 }
 
 fn execute(
     robot: &mcplan_robot::Robot,
     height: f64,
     case: &Case,
-    plan: Result<&mcplan_plan::MotionPlan, &String>,
+    plan: Result<&Plan, &String>,
     settings: &SimulationSettings,
 ) -> Row {
     let mut row = Row {
         height,
         perturbation: case.perturbation.clone(),
         planned: plan.is_ok(),
+        validated: plan.is_ok_and(|p| p.validation.passed),
         success: false,
         fell: None,
         contact_losses: 0,
@@ -218,7 +219,7 @@ fn execute(
     };
     match plan {
         Err(reason) => row.note = format!("not planned: {reason}"),
-        Ok(plan) => match simulate(robot, &case.scene, &plan.motion, settings) {
+        Ok(plan) => match simulate(robot, &case.scene, &plan.motion.motion, settings) {
             Ok(r) => {
                 row.success = r.success;
                 row.fell = r.fell.as_ref().map(|f| f.time);
@@ -238,15 +239,16 @@ fn execute(
 
 fn to_csv(rows: &[Row]) -> String {
     let mut t = String::from(
-        "height_m,perturbation,planned,success,fell_at_s,contact_losses,lost_s,waited_s,unplanned_contacts,real_time_factor,note\n",
+        "height_m,perturbation,planned,validated,success,fell_at_s,contact_losses,lost_s,waited_s,unplanned_contacts,real_time_factor,note\n",
     );
     for r in rows {
         let _ = writeln!(
             t,
-            "{},{},{},{},{},{},{:.2},{:.2},{},{:.2},{}",
+            "{},{},{},{},{},{},{},{:.2},{:.2},{},{:.2},{}",
             r.height,
             r.perturbation,
             r.planned,
+            r.validated,
             r.success,
             r.fell.map(|t| format!("{t:.2}")).unwrap_or_default(),
             r.contact_losses,
@@ -265,16 +267,27 @@ fn table(rows: &[Row]) -> String {
     let mut t = format!("{ok} of {} cases succeed\n", rows.len());
     let _ = writeln!(
         t,
-        "{:>7}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>8} {:>10} {:>10} {:>6}  outcome",
-        "height", "executed", "planned", "success", "fell (s)", "losses", "lost (s)", "waited (s)", "unplanned", "RTF"
+        "{:>7}  {:<15} {:<8} {:<9} {:<8} {:>8} {:>6} {:>8} {:>10} {:>10} {:>6}  outcome",
+        "height",
+        "executed",
+        "planned",
+        "validated",
+        "success",
+        "fell (s)",
+        "losses",
+        "lost (s)",
+        "waited (s)",
+        "unplanned",
+        "RTF"
     );
     for r in rows {
         let _ = writeln!(
             t,
-            "{:>7.3}  {:<15} {:<8} {:<8} {:>8} {:>6} {:>8.1} {:>10.1} {:>10} {:>6.1}  {}",
+            "{:>7.3}  {:<15} {:<8} {:<9} {:<8} {:>8} {:>6} {:>8.1} {:>10.1} {:>10} {:>6.1}  {}",
             r.height,
             r.perturbation,
             r.planned,
+            r.validated,
             r.success,
             r.fell.map(|t| format!("{t:.1}")).unwrap_or_else(|| "-".into()),
             r.contact_losses,

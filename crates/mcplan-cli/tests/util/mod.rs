@@ -73,3 +73,20 @@ impl Sandbox {
 pub fn assets() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets"))
 }
+
+/// The rows of a CSV with a header line, each a map from column name to cell (the last
+/// column may hold commas).
+pub fn csv_rows(text: &str) -> Vec<std::collections::BTreeMap<String, String>> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    lines
+        .map(|l| {
+            let cells = l.splitn(header.len(), ',');
+            header
+                .iter()
+                .map(|h| h.to_string())
+                .zip(cells.map(str::to_string))
+                .collect()
+        })
+        .collect()
+}

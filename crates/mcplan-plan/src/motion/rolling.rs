@@ -18,30 +18,30 @@ use mcplan_model::math::Vec3;
 use mcplan_robot::ContactKind;
 use nalgebra::Vector2;
 
-use super::{MotionPlanner, Posture, posture_task};
+use super::{MotionStage, Posture, posture_task};
 use crate::PlanError;
 use crate::hold::{HeldContact, com_constraint, contact_bodies, support_polygon, touch_point};
 
-impl MotionPlanner<'_> {
+impl MotionStage<'_, '_, '_> {
     /// Re-poses `postures[1..]` so that their point supports roll without slipping. A
     /// posture whose contacts the IK cannot all hold keeps its closest answer; validation
     /// reports the slip.
     pub(super) fn roll_supports(&mut self, postures: &mut [Posture]) -> Result<(), PlanError> {
-        let robot = self.robot;
+        let robot = self.ctx.robot;
         let model = &robot.model;
-        let s = self.settings;
+        let s = *self.settings;
         // How far the rolling has moved the base from the plan so far (seeds the next solve).
         let mut base_shift = Vec3::zeros();
         for k in 1..postures.len() {
             let (prev, posture, next) = (&postures[k - 1], &postures[k], postures.get(k + 1));
             let kin =
-                forward_kinematics(model, &mut self.data, &prev.q).map_err(|e| PlanError::Invalid(e.to_string()))?;
+                forward_kinematics(model, &mut self.ws.data, &prev.q).map_err(|e| PlanError::Invalid(e.to_string()))?;
             let mut tasks = Vec::with_capacity(posture.supports.len() + 2);
             let mut rolled: Vec<HeldContact> = Vec::with_capacity(posture.supports.len());
             let mut any_rolling = false;
             for c in &posture.supports {
                 let cp = robot.contact(c.contact);
-                let carried = cp.kind == ContactKind::Point && prev.supports.iter().any(|p| p.same_as(c, 5e-3));
+                let carried = cp.kind == ContactKind::Point && prev.supports.iter().any(|p| p.same_as(c));
                 if carried {
                     let x = kin.world_from_frame(cp.frame);
                     tasks.push(Task::hard(TaskKind::RollingContact {
@@ -95,14 +95,14 @@ impl MotionPlanner<'_> {
             // least half `com_margin`) in the supports of the segments on both sides of it
             // (those held by this posture and the one before, and by this one and the next):
             // where a foot lifts, the CoM must already be over what remains.
-            let com = forward_kinematics(model, &mut self.data, planned)
+            let com = forward_kinematics(model, &mut self.ws.data, planned)
                 .map_err(|e| PlanError::Invalid(e.to_string()))?
                 .com();
             let com = Vector2::new(com.x, com.y);
             let mut constraint: Option<mcplan_ik::ComPolygon> = None;
             for neighbour in [Some(prev), next].into_iter().flatten() {
                 let shared: Vec<usize> = (0..posture.supports.len())
-                    .filter(|&i| neighbour.supports.iter().any(|p| p.same_as(&posture.supports[i], 5e-3)))
+                    .filter(|&i| neighbour.supports.iter().any(|p| p.same_as(&posture.supports[i])))
                     .collect();
                 let pick = |from: &[HeldContact]| shared.iter().map(|&i| from[i].clone()).collect::<Vec<_>>();
                 let planned_polygon = support_polygon(robot, &pick(&posture.supports));

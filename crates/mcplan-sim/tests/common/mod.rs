@@ -59,6 +59,7 @@ pub fn motion_through(robot: &Robot, postures: &[DVector<f64>], max_velocity: f6
         })
         .collect();
     Motion {
+        schema_version: Default::default(),
         robot: robot.profile.name.clone(),
         duration,
         initial_configuration: NamedConfiguration {
