@@ -41,7 +41,7 @@ pub enum Command {
         #[arg(long, value_enum, default_value = "gradient-norm")]
         stop: StopArg,
         /// Iteration limit of each state's contact optimisation.
-        #[arg(long, default_value_t = 50)]
+        #[arg(long, default_value_t = mcplan_plan::KeyFrameSettings::default().max_iterations)]
         max_iterations: usize,
         /// Write the plan folder here (contact_sequence.json, keyframes.json, transitions.json,
         /// motion.json, trajectory.csv, summary.json).
@@ -51,7 +51,7 @@ pub enum Command {
         #[arg(long, default_value_t = 100.0)]
         rate: f64,
         /// Largest joint velocity of the trajectory (rad/s).
-        #[arg(long, default_value_t = 0.05)]
+        #[arg(long, default_value_t = mcplan_trajectory::TrajectorySettings::default().max_velocity)]
         max_velocity: f64,
         /// Hold knees and elbows at fixed centres as their links tilt (which slides them over
         /// their surfaces, and the validation's slip check refuses it) instead of rolling

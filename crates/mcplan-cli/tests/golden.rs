@@ -50,7 +50,10 @@ fn compare(path: &str, golden: &Value, new: &Value, out: &mut Vec<String>) {
                 }
                 match (a.get(k), b.get(k)) {
                     (Some(x), Some(y)) => compare(&p, x, y, out),
-                    (x, y) => out.push(format!("{p}: {x:?} vs {y:?}")),
+                    (x, y) => {
+                        let show = |v: Option<&Value>| v.map_or("(absent)".to_string(), Value::to_string);
+                        out.push(format!("{p}: {} vs {}", show(x), show(y)));
+                    }
                 }
             }
         }

@@ -20,7 +20,7 @@ mod task;
 
 pub use constraint::{Clearance, ComPolygon, IkConstraints};
 pub use error::IkError;
-pub use problem::{IkProblem, IkSettings};
+pub use problem::{IkBudget, IkProblem, IkSettings};
 pub use result::{IkResult, IkStatus, IterationRecord};
 pub use solver::IkSolver;
 pub use task::{Axes, Priority, Task, TaskKind, TaskResidual};

@@ -16,6 +16,30 @@ pub struct IkProblem {
     pub max_iterations: usize,
 }
 
+/// How far an IK solve goes: its hard tasks are met within `tolerance` (m for positions, rad
+/// for rotations), and it stops after `max_iterations`. Every stage that solves IK keeps one in
+/// its settings.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IkBudget {
+    /// Hard-task tolerance (m, rad).
+    pub tolerance: f64,
+    /// Iteration limit.
+    pub max_iterations: usize,
+}
+
+impl IkProblem {
+    /// A problem of `tasks` under `constraints`, solved within `budget`.
+    pub fn new(tasks: Vec<Task>, constraints: IkConstraints, budget: IkBudget) -> Self {
+        Self {
+            tasks,
+            constraints,
+            tolerance: budget.tolerance,
+            max_iterations: budget.max_iterations,
+        }
+    }
+}
+
 impl Default for IkProblem {
     fn default() -> Self {
         Self {

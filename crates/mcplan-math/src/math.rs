@@ -19,6 +19,18 @@ pub type Rot3 = Rotation3<Real>;
 /// A rigid transform stored as rotation matrix + translation. Name variables `a_from_b`.
 pub type Iso3 = nalgebra::IsometryMatrix3<Real>;
 
+/// The quaternion of `[x, y, z, w]` (mcplan's order, and nalgebra's storage order, though
+/// `Quaternion::new` takes w first: this and [`xyzw`] are the only places that know it).
+pub fn quaternion_from_xyzw(xyzw: [Real; 4]) -> Quaternion<Real> {
+    Quaternion::new(xyzw[3], xyzw[0], xyzw[1], xyzw[2])
+}
+
+/// `[x, y, z, w]` of a quaternion (a unit quaternion derefs to one), as stored: no sign
+/// canonicalisation (see [`quat_to_xyzw`] for the canonical file form).
+pub fn xyzw(q: &Quaternion<Real>) -> [Real; 4] {
+    [q.i, q.j, q.k, q.w]
+}
+
 /// Builds a unit quaternion from `[x, y, z, w]`, the order of every mcplan file.
 ///
 /// Returns `None` unless the four numbers are finite and their norm is within `tolerance`
@@ -27,8 +39,7 @@ pub fn quat_from_xyzw(xyzw: [Real; 4], tolerance: Real) -> Option<UnitQuaternion
     if xyzw.iter().any(|c| !c.is_finite()) {
         return None;
     }
-    // nalgebra's `Quaternion::new` takes w first: this is the one place that knows it.
-    let q = Quaternion::new(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
+    let q = quaternion_from_xyzw(xyzw);
     if (q.norm() - 1.0).abs() > tolerance {
         return None;
     }
@@ -37,7 +48,7 @@ pub fn quat_from_xyzw(xyzw: [Real; 4], tolerance: Real) -> Option<UnitQuaternion
 
 /// Writes a unit quaternion as `[x, y, z, w]`, with w ≥ 0 so the output is canonical.
 pub fn quat_to_xyzw(q: &UnitQuaternion<Real>) -> [Real; 4] {
-    let c = q.as_ref().coords; // nalgebra stores [i, j, k, w]
+    let c = xyzw(q);
     let s = if c[3] < 0.0 { -1.0 } else { 1.0 };
     [s * c[0], s * c[1], s * c[2], s * c[3]]
 }

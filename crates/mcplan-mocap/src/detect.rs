@@ -6,6 +6,7 @@
 
 use std::collections::BTreeMap;
 
+use mcplan_math::{quaternion_from_xyzw, xyzw};
 use mcplan_scene::{GROUND, Scene, Surface};
 use mcplan_sequence::{Contact, ContactSequence, ContactState, StateLabel};
 use nalgebra::Vector3;
@@ -727,9 +728,7 @@ pub fn detect(
                     name: h.link.clone(),
                     surface: h.surface.clone(),
                     position: h.position,
-                    quaternion_xyzw: map
-                        .contact_pose_orientation(recording, c, run_frame)
-                        .map(|q| [q.i, q.j, q.k, q.w]),
+                    quaternion_xyzw: map.contact_pose_orientation(recording, c, run_frame).map(|q| xyzw(&q)),
                 }
             })
             .collect();
@@ -748,9 +747,7 @@ pub fn detect(
             action,
             pelvis: pelvis.and_then(|k| {
                 let p = map.segment_position(recording, k, middle)?;
-                let q = map
-                    .segment_orientation(recording, k, middle)
-                    .map(|q| [q.i, q.j, q.k, q.w]);
+                let q = map.segment_orientation(recording, k, middle).map(|q| xyzw(&q));
                 Some(([p.x, p.y, p.z - ground_height], q))
             }),
         });
@@ -889,9 +886,7 @@ impl Detection {
                 .iter()
                 .filter_map(|c| c.quaternion_xyzw)
                 .fold((0.0, 0.0), |(sx, sy), q| {
-                    let x =
-                        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]))
-                            * Vector3::x();
+                    let x = nalgebra::UnitQuaternion::from_quaternion(quaternion_from_xyzw(q)) * Vector3::x();
                     (sx + x.x, sy + x.y)
                 });
             (sx.hypot(sy) > 1e-9).then(|| sy.atan2(sx))
@@ -908,10 +903,8 @@ impl Detection {
                 let [x, y] = map_xy([c.position[0], c.position[1]]);
                 c.position = [x, y, c.position[2]];
                 if let Some(q) = c.quaternion_xyzw {
-                    let w = r * nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                        q[3], q[0], q[1], q[2],
-                    ));
-                    c.quaternion_xyzw = Some([w.i, w.j, w.k, w.w]);
+                    let w = r * nalgebra::UnitQuaternion::from_quaternion(quaternion_from_xyzw(q));
+                    c.quaternion_xyzw = Some(xyzw(&w));
                 }
             }
         }
@@ -924,10 +917,8 @@ impl Detection {
                 let [x, y] = map_xy([p[0], p[1]]);
                 *p = [x, y, p[2]];
                 if let Some(q) = q {
-                    let w = r * nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                        q[3], q[0], q[1], q[2],
-                    ));
-                    *q = [w.i, w.j, w.k, w.w];
+                    let w = r * nalgebra::UnitQuaternion::from_quaternion(quaternion_from_xyzw(*q));
+                    *q = xyzw(&w);
                 }
             }
         }

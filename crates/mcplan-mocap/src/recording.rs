@@ -2,7 +2,8 @@
 //! (DESIGN.md §2), with missing samples masked as NaN; skeleton formats add each segment's
 //! world orientation.
 
-use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use mcplan_math::{quaternion_from_xyzw, xyzw};
+use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::MocapError;
@@ -121,7 +122,7 @@ impl OrientationTrack {
         let s = self.samples.get(frame)?;
         s.iter()
             .all(|v| v.is_finite())
-            .then(|| UnitQuaternion::from_quaternion(Quaternion::new(s[3], s[0], s[1], s[2])))
+            .then(|| UnitQuaternion::from_quaternion(quaternion_from_xyzw(*s)))
     }
 }
 
@@ -208,8 +209,8 @@ impl Recording {
             for t in &mut self.orientations {
                 for q in &mut t.samples {
                     if q.iter().all(|v| v.is_finite()) {
-                        let w = r.quaternion() * Quaternion::new(q[3], q[0], q[1], q[2]) * r.inverse().quaternion();
-                        *q = [w.i, w.j, w.k, w.w];
+                        let w = r.quaternion() * quaternion_from_xyzw(*q) * r.inverse().quaternion();
+                        *q = xyzw(&w);
                     }
                 }
             }

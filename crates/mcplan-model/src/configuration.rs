@@ -3,10 +3,10 @@
 //! The free-flyer moves on SE(3): q ⊕ v composes the base pose with `exp6` of the base twist
 //! (expressed in the base frame), like Pinocchio's `integrate`, so quaternions stay unit.
 
-use nalgebra::{DVector, Quaternion, UnitQuaternion};
+use nalgebra::{DVector, UnitQuaternion};
 
 use crate::error::ModelError;
-use crate::math::{Iso3, Real, Vec3, Vec6, exp6, iso_from_quat, log6};
+use crate::math::{Iso3, Real, Vec3, Vec6, exp6, iso_from_quat, log6, quaternion_from_xyzw, xyzw};
 use crate::model::{JointId, Model, RootJoint};
 
 /// The configuration with the base at the world origin (identity orientation) and every
@@ -24,7 +24,7 @@ pub fn neutral(model: &Model) -> DVector<Real> {
 pub fn base_pose(model: &Model, q: &DVector<Real>) -> Iso3 {
     match model.root {
         RootJoint::FreeFlyer => {
-            let quat = UnitQuaternion::new_normalize(Quaternion::new(q[6], q[3], q[4], q[5]));
+            let quat = UnitQuaternion::new_normalize(quaternion_from_xyzw([q[3], q[4], q[5], q[6]]));
             iso_from_quat(Vec3::new(q[0], q[1], q[2]), &quat)
         }
         RootJoint::Fixed(p) => p,
@@ -35,12 +35,9 @@ pub fn base_pose(model: &Model, q: &DVector<Real>) -> Iso3 {
 pub fn set_base_pose(model: &Model, q: &mut DVector<Real>, world_from_base: &Iso3) {
     if model.is_floating() {
         let t = world_from_base.translation.vector;
-        let c = UnitQuaternion::from_rotation_matrix(&world_from_base.rotation)
-            .into_inner()
-            .coords;
+        let c = xyzw(&UnitQuaternion::from_rotation_matrix(&world_from_base.rotation));
         q.fixed_rows_mut::<3>(0).copy_from(&t);
-        // nalgebra coords are [i, j, k, w], the order of q.
-        q.fixed_rows_mut::<4>(3).copy_from(&c);
+        q.fixed_rows_mut::<4>(3).copy_from_slice(&c);
     }
 }
 

@@ -7,7 +7,7 @@ use nalgebra::{DVector, Dyn, Matrix3xX, Matrix6xX, Point3, U3, U6};
 
 use crate::data::Data;
 use crate::error::ModelError;
-use crate::math::{Iso3, Vec3, iso_from_quat, rot_about_axis};
+use crate::math::{Iso3, Vec3, iso_from_quat, quaternion_from_xyzw, rot_about_axis};
 use crate::model::{BodyId, FrameId, JointKind, Model, RootJoint};
 
 /// The kinematic state of one configuration: valid while the borrowed [`Data`] is.
@@ -40,7 +40,7 @@ pub fn forward_kinematics<'a>(
     let base_nq = model.base_nq();
     data.world_from_body[0] = match model.root {
         RootJoint::FreeFlyer => {
-            let quat = nalgebra::UnitQuaternion::new_normalize(nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]));
+            let quat = nalgebra::UnitQuaternion::new_normalize(quaternion_from_xyzw([q[3], q[4], q[5], q[6]]));
             iso_from_quat(Vec3::new(q[0], q[1], q[2]), &quat)
         }
         RootJoint::Fixed(world_from_root) => world_from_root,

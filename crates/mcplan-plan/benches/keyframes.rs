@@ -2,7 +2,9 @@
 //! 0.275 m box, with L-BFGS and with the thesis's gradient descent (all 8 states per sample).
 
 use divan::{Bencher, black_box};
-use mcplan_plan::{ContactSequence, KeyFrameSettings, Method, PlanningContext, Workspace, plan_keyframes, retarget};
+use mcplan_plan::{
+    ContactSequence, KeyFrameSettings, Method, PlanningContext, ValidationSettings, Workspace, plan_keyframes, retarget,
+};
 
 const DEMO: &str = include_str!("../../../demos/climb_box.toml");
 
@@ -20,14 +22,16 @@ fn bench(bencher: Bencher, method: Method) {
     };
     let ctx = PlanningContext::new(&robot, &scene).unwrap();
     let mut ws = Workspace::new(&robot.model);
-    let report = plan_keyframes(&ctx, &mut ws, &sequence, &settings).unwrap();
+    let report = plan_keyframes(&ctx, &mut ws, &sequence, &settings, &ValidationSettings::default()).unwrap();
     for (k, ms) in report.value.states.iter().zip(&report.times_ms) {
         eprintln!(
             "{method:?} state {}: {:?}, {} iterations, {} IK solves, {ms:.1} ms",
             k.index, k.status, k.iterations, k.ik_solves
         );
     }
-    bencher.bench_local(|| black_box(plan_keyframes(&ctx, &mut ws, &sequence, &settings).unwrap()));
+    bencher.bench_local(|| {
+        black_box(plan_keyframes(&ctx, &mut ws, &sequence, &settings, &ValidationSettings::default()).unwrap())
+    });
 }
 
 #[divan::bench(sample_count = 10)]

@@ -36,13 +36,21 @@ impl Inputs {
 
     fn keyframes(&self, ctx: &PlanningContext, ws: &mut Workspace) -> mcplan_plan::KeyFrames {
         let seq = retarget(&self.demo, &self.robot, &self.scene).unwrap();
-        plan_keyframes(ctx, ws, &seq, &KeyFrameSettings::default())
-            .unwrap()
-            .value
+        plan_keyframes(
+            ctx,
+            ws,
+            &seq,
+            &KeyFrameSettings::default(),
+            &ValidationSettings::default(),
+        )
+        .unwrap()
+        .value
     }
 
     fn motion(&self, ctx: &PlanningContext, ws: &mut Workspace, k: &mcplan_plan::KeyFrames) -> mcplan_plan::MotionPlan {
-        plan_motion(ctx, ws, k, &MotionSettings::default()).unwrap().value
+        plan_motion(ctx, ws, k, &MotionSettings::default(), &ValidationSettings::default())
+            .unwrap()
+            .value
     }
 }
 

@@ -12,7 +12,7 @@ use mcplan_robot::ModelConfiguration;
 use std::time::Instant;
 
 use mcplan_geometry::{ShapeRef, proximity};
-use mcplan_ik::{Clearance, IkConstraints, IkProblem, IkSettings, IkStatus, Task, TaskKind};
+use mcplan_ik::{Clearance, IkBudget, IkConstraints, IkProblem, IkSettings, IkStatus, Task, TaskKind};
 use mcplan_model::math::{Iso3, Vec3, quat_to_xyzw};
 use mcplan_model::{BodyId, forward_kinematics};
 use mcplan_robot::{Configuration, ContactKind, Robot};
@@ -25,7 +25,7 @@ use nalgebra::{DVector, Rotation3, Translation3, UnitQuaternion, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::context::{PlanningContext, Workspace, tree_neighbours};
-use crate::{ContactSequence, ContactState, PlanError, Timed};
+use crate::{ContactSequence, ContactState, PlanError, Timed, ValidationSettings};
 
 /// How the new contacts are moved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -81,6 +81,8 @@ pub struct KeyFrameSettings {
     pub support_angle_deg: f64,
     /// Friction cone facets in the equilibrium test.
     pub cone_facets: usize,
+    /// Each IK solve of a cost evaluation.
+    pub ik: IkBudget,
 }
 
 impl Default for KeyFrameSettings {
@@ -100,6 +102,10 @@ impl Default for KeyFrameSettings {
             demonstration_weight: 0.5,
             support_angle_deg: 5.0,
             cone_facets: 8,
+            ik: IkBudget {
+                tolerance: 1e-5,
+                max_iterations: 100,
+            },
         }
     }
 }
@@ -225,17 +231,21 @@ fn ik_settings() -> IkSettings {
 }
 
 /// Key-frames for every state of `sequence` (already retargeted to the context's robot and
-/// scene), and the wall time of each state (ms).
+/// scene), and the wall time of each state (ms). A key-frame penetrates an obstacle by at most
+/// what the validation's `tolerances` allow at a contact.
 pub fn plan_keyframes(
     ctx: &PlanningContext<'_>,
     ws: &mut Workspace,
     sequence: &ContactSequence,
     settings: &KeyFrameSettings,
+    tolerances: &ValidationSettings,
 ) -> Result<Timed<KeyFrames>, PlanError> {
     settings.validate()?;
+    tolerances.validate()?;
     let stage = KeyFrameStage {
         ctx,
         settings,
+        tolerances,
         ik: ik_settings(),
     };
     let mut states = Vec::with_capacity(sequence.states.len());
@@ -270,6 +280,7 @@ pub fn plan_keyframes(
 struct KeyFrameStage<'c, 'a> {
     ctx: &'c PlanningContext<'a>,
     settings: &'c KeyFrameSettings,
+    tolerances: &'c ValidationSettings,
     ik: IkSettings,
 }
 
@@ -511,7 +522,7 @@ impl KeyFrameStage<'_, '_> {
             for s in 0..cm.robot_shapes().len() {
                 let (a, b) = (ShapeRef::Robot(mcplan_geometry::RobotShapeId(s)), ShapeRef::Obstacle(o));
                 if let Some(p) = proximity(cm, &kin, a, b, 0.0).map_err(|e| PlanError::Invalid(e.to_string()))?
-                    && p.distance < -PENETRATION_TOLERANCE
+                    && p.distance < -self.tolerances.contact_penetration
                 {
                     reasons.push(format!(
                         "{} penetrates {} by {:.1} mm",
@@ -579,12 +590,6 @@ pub(crate) fn touch_points<'c>(
 
 /// A contact the demonstration moves by less than this between states is kept in place (m).
 pub const KEPT_DISTANCE: f64 = 0.02;
-
-/// Touching contacts may overlap obstacles by this much (m) before it counts as penetration.
-pub const PENETRATION_TOLERANCE: f64 = 3e-3;
-
-/// Free links may overlap obstacles, and links each other, by this much (m).
-pub const FREE_PENETRATION_TOLERANCE: f64 = 1e-3;
 
 /// Evaluates `Ls` and its thesis gradient at contact positions `x` by one warm-started IK solve.
 pub(crate) struct Evaluator<'p, 'c, 'a> {
@@ -726,24 +731,20 @@ impl Evaluator<'_, '_, '_> {
                     b: ShapeRef::Obstacle(o),
                     // Bodies in contact touch the obstacle; the others keep clear of it.
                     margin: if in_contact {
-                        -0.5 * PENETRATION_TOLERANCE
+                        -0.5 * self.stage.tolerances.contact_penetration
                     } else {
                         s.clearance
                     },
                 });
             }
         }
-        let problem = IkProblem {
-            tasks,
-            constraints: IkConstraints {
-                com_polygon,
-                clearance,
-                clearance_activation: 0.05,
-                ..IkConstraints::default()
-            },
-            tolerance: 1e-5,
-            max_iterations: 100,
+        let constraints = IkConstraints {
+            com_polygon,
+            clearance,
+            clearance_activation: 0.05,
+            ..IkConstraints::default()
         };
+        let problem = IkProblem::new(tasks, constraints, s.ik);
         let result = self
             .ws
             .solve_ik(ctx, &self.stage.ik, &problem, &self.q)

@@ -22,7 +22,7 @@
 //! rest-to-rest cubic through every posture at ≤ `v_max` (mcplan-trajectory).
 
 use mcplan_geometry::{ObstacleId, ShapeRef, proximity};
-use mcplan_ik::{Axes, ComPolygon, IkConstraints, IkProblem, IkSettings, Task, TaskKind};
+use mcplan_ik::{Axes, ComPolygon, IkBudget, IkConstraints, IkProblem, IkSettings, Task, TaskKind};
 use mcplan_model::configuration::{base_pose, set_base_pose};
 use mcplan_model::math::Vec3;
 use mcplan_model::{BodyId, JointId, Model, forward_kinematics};
@@ -47,8 +47,8 @@ use crate::hold::{
     HeldContact, SELF_CLEARANCE, clearance_rows, com_constraint, contact_bodies, self_clearance_rows, support_polygon,
     touch_point,
 };
-use crate::keyframe::{FREE_PENETRATION_TOLERANCE, KeyFrame, KeyFrames, PENETRATION_TOLERANCE, supported_mass};
-use crate::{PlanError, Timed};
+use crate::keyframe::{KeyFrame, KeyFrames, supported_mass};
+use crate::{PlanError, Timed, ValidationSettings};
 
 /// Parameters of the transition, motion and trajectory stages (defaults: the thesis's where
 /// it gives them).
@@ -94,14 +94,12 @@ pub struct MotionSettings {
     pub max_joint_step: f64,
     /// Pelvis updates of eq. (4.28) per transition posture.
     pub pelvis_iterations: usize,
-    /// Hard-task tolerance of the IK (m, rad).
-    pub ik_tolerance: f64,
+    /// Each IK solve: its hard-task tolerance (m, rad) and iteration limit (a control point
+    /// that needs more is split in two: shorter steps converge in fewer).
+    pub ik: IkBudget,
     /// A posture holds its contacts when every contact task is within this (m, rad); the
     /// validation allows 5 mm of slip.
     pub hold_tolerance: f64,
-    /// Iteration limit of each IK solve: a control point that needs more is split in two
-    /// (shorter steps converge in fewer).
-    pub ik_max_iterations: usize,
     /// Point supports roll over their surfaces as their links tilt instead of turning about
     /// a fixed centre, which slides them (see `motion/rolling.rs`). On by default: a knee or
     /// an elbow turning in place slides 3–4 cm on the thesis climb, which the validation's
@@ -138,9 +136,11 @@ impl Default for MotionSettings {
             free_clearance: 0.005,
             max_joint_step: 0.05,
             pelvis_iterations: 12,
-            ik_tolerance: 1e-5,
+            ik: IkBudget {
+                tolerance: 1e-5,
+                max_iterations: 200,
+            },
             hold_tolerance: 1e-3,
-            ik_max_iterations: 200,
             rolling_supports: true,
             hold_spin: false,
             trajectory: TrajectorySettings::default(),
@@ -263,18 +263,22 @@ fn ik_settings() -> IkSettings {
 }
 
 /// Transitions, motion and trajectory through the stable key-frames of `keyframes`, and the
-/// wall time of each move (ms, in the order of the transitions' moves).
+/// wall time of each move (ms, in the order of the transitions' moves). Its postures keep
+/// within half of what the validation's `tolerances` allow.
 pub fn plan_motion(
     ctx: &PlanningContext<'_>,
     ws: &mut Workspace,
     keyframes: &KeyFrames,
     settings: &MotionSettings,
+    tolerances: &ValidationSettings,
 ) -> Result<Timed<MotionPlan>, PlanError> {
     settings.validate()?;
+    tolerances.validate()?;
     let mut stage = MotionStage {
         ctx,
         ws,
         settings,
+        tolerances,
         ik: ik_settings(),
         ik_solves: 0,
         ik_iterations: 0,
@@ -292,6 +296,7 @@ pub(crate) struct MotionStage<'c, 'a, 'w> {
     ctx: &'c PlanningContext<'a>,
     ws: &'w mut Workspace,
     settings: &'c MotionSettings,
+    tolerances: &'c ValidationSettings,
     ik: IkSettings,
     ik_solves: usize,
     ik_iterations: usize,
@@ -760,22 +765,23 @@ impl MotionStage<'_, '_, '_> {
         // Obstacle rows of shapes near an obstacle at the seed: one solve moves a link a few
         // centimetres, so the others cannot reach it, and measuring them at every iteration
         // (against the ground slab no bounding sphere rejects) is most of the cost.
-        let mut rows = clearance_rows(&self.ctx.collisions, touching, margin, -0.5e-3);
+        let mut rows = clearance_rows(
+            &self.ctx.collisions,
+            touching,
+            margin,
+            -0.5 * self.tolerances.penetration,
+        );
         if let Ok(kin) = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, seed) {
             rows.retain(|r| !matches!(proximity(&self.ctx.collisions, &kin, r.a, r.b, NEAR_OBSTACLE), Ok(None)));
         }
-        IkProblem {
-            tasks,
-            constraints: IkConstraints {
-                com_polygon,
-                // Links next to a contact may touch, to less than validation tolerates elsewhere.
-                clearance: rows.into_iter().chain(self_rows).collect(),
-                clearance_activation: 0.05,
-                ..IkConstraints::default()
-            },
-            tolerance: self.settings.ik_tolerance,
-            max_iterations: self.settings.ik_max_iterations,
-        }
+        let constraints = IkConstraints {
+            com_polygon,
+            // Links next to a contact may touch, to less than validation tolerates elsewhere.
+            clearance: rows.into_iter().chain(self_rows).collect(),
+            clearance_activation: 0.05,
+            ..IkConstraints::default()
+        };
+        IkProblem::new(tasks, constraints, self.settings.ik)
     }
 
     fn solve(&mut self, problem: &IkProblem, seed: &DVector<f64>) -> Result<mcplan_ik::IkResult, MoveError> {
@@ -852,9 +858,9 @@ impl MotionStage<'_, '_, '_> {
         let mut worst = f64::NEG_INFINITY;
         for (k, shape) in self.ctx.collisions.robot_shapes().iter().enumerate() {
             let allowed = if touching.contains(&shape.body) {
-                0.5 * PENETRATION_TOLERANCE
+                0.5 * self.tolerances.contact_penetration
             } else {
-                0.5 * FREE_PENETRATION_TOLERANCE
+                0.5 * self.tolerances.penetration
             };
             for o in 0..self.ctx.collisions.obstacles().len() {
                 let a = ShapeRef::Robot(mcplan_geometry::RobotShapeId(k));

@@ -160,7 +160,7 @@ pub fn plan_observed(
 
     on_stage(Stage::KeyFrames);
     let start = Instant::now();
-    let keyframes = plan_keyframes(ctx, ws, &sequence, &settings.keyframes);
+    let keyframes = plan_keyframes(ctx, ws, &sequence, &settings.keyframes, &settings.validation);
     timings.keyframes_ms = ms_since(start);
     let keyframes = keyframes.map_err(|e| fail(Stage::KeyFrames, e, Some(&sequence), None, &timings))?;
     timings.keyframe_states_ms = keyframes.times_ms;
@@ -169,7 +169,7 @@ pub fn plan_observed(
 
     on_stage(Stage::Motion);
     let start = Instant::now();
-    let motion = plan_motion(ctx, ws, &keyframes, &settings.motion);
+    let motion = plan_motion(ctx, ws, &keyframes, &settings.motion, &settings.validation);
     timings.motion_ms = ms_since(start);
     let motion = motion.map_err(|e| fail(Stage::Motion, e, Some(&sequence), Some(&keyframes), &timings))?;
     timings.moves_ms = motion.times_ms;

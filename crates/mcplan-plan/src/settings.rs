@@ -86,6 +86,12 @@ fn at_least_real(path: &str, x: f64, least: f64) -> Result<(), PlanError> {
     }
 }
 
+/// A positive tolerance and 1–100 000 iterations.
+fn ik_budget(path: &str, budget: &mcplan_ik::IkBudget) -> Result<(), PlanError> {
+    positive(&format!("{path}.tolerance"), budget.tolerance)?;
+    within(&format!("{path}.max_iterations"), budget.max_iterations, 1, 100_000)
+}
+
 /// In the open interval (0°, 90°).
 fn acute(path: &str, deg: f64) -> Result<(), PlanError> {
     if deg.is_finite() && deg > 0.0 && deg < 90.0 {
@@ -110,7 +116,8 @@ impl KeyFrameSettings {
         non_negative("keyframes.demonstration_weight", self.demonstration_weight)?;
         acute("keyframes.support_angle_deg", self.support_angle_deg)?;
         within("keyframes.max_iterations", self.max_iterations, 0, 100_000)?;
-        within("keyframes.cone_facets", self.cone_facets, 3, 64)
+        within("keyframes.cone_facets", self.cone_facets, 3, 64)?;
+        ik_budget("keyframes.ik", &self.ik)
     }
 }
 
@@ -141,9 +148,8 @@ impl MotionSettings {
         non_negative("motion.free_clearance", self.free_clearance)?;
         positive("motion.max_joint_step", self.max_joint_step)?;
         within("motion.pelvis_iterations", self.pelvis_iterations, 1, 1000)?;
-        positive("motion.ik_tolerance", self.ik_tolerance)?;
+        ik_budget("motion.ik", &self.ik)?;
         positive("motion.hold_tolerance", self.hold_tolerance)?;
-        within("motion.ik_max_iterations", self.ik_max_iterations, 1, 100_000)?;
         positive("motion.trajectory.max_velocity", self.trajectory.max_velocity)?;
         positive(
             "motion.trajectory.min_segment_duration",

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use crate::PlanError;
 use crate::context::{PlanningContext, SelfPairClass, Workspace, tree_neighbours};
 use crate::hold::touch_point;
-use crate::keyframe::{FREE_PENETRATION_TOLERANCE, PENETRATION_TOLERANCE, touch_points};
+use crate::keyframe::touch_points;
 
 /// Links farther than this from an obstacle are not measured (m); closer ones give the
 /// clearance.
@@ -39,9 +39,11 @@ pub struct ValidationSettings {
     /// Largest slip of a supporting contact over its surface (m): a sole's move from where
     /// its phase holds it, a sphere's touch point's move less what its rolling explains.
     pub max_contact_slip: f64,
-    /// Penetration tolerated at contact points and links next to them (m).
+    /// Penetration tolerated at contact points and links next to them (m). The planner
+    /// satisfies it: key-frames within it, the motion's postures within half of it.
     pub contact_penetration: f64,
-    /// Penetration tolerated anywhere else, and between the robot's own links (m).
+    /// Penetration tolerated anywhere else, and between the robot's own links (m); the motion's
+    /// postures keep within half of it.
     pub penetration: f64,
     /// How far a supporting contact's touch point (a sphere's, or a sole's corner) may lie
     /// outside its surface's edges (m).
@@ -52,10 +54,11 @@ impl Default for ValidationSettings {
     fn default() -> Self {
         Self {
             rate_hz: 100.0,
-            max_velocity: 0.05,
+            // The trajectory's own limit: what it is timed for is what is checked.
+            max_velocity: mcplan_trajectory::TrajectorySettings::default().max_velocity,
             max_contact_slip: 5e-3,
-            contact_penetration: PENETRATION_TOLERANCE,
-            penetration: FREE_PENETRATION_TOLERANCE,
+            contact_penetration: 3e-3,
+            penetration: 1e-3,
             off_surface: 1e-3,
         }
     }

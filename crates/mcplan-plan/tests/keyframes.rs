@@ -2,7 +2,6 @@
 
 use mcplan_geometry::{CollisionModel, ObstacleId, RobotShapeId, ShapeRef, proximity};
 use mcplan_model::{Data, forward_kinematics};
-use mcplan_plan::keyframe::PENETRATION_TOLERANCE;
 use mcplan_plan::{ContactSequence, KeyFrameSettings, KeyFrameStatus, retarget};
 use mcplan_robot::ModelConfiguration;
 use mcplan_scene::Scene;
@@ -182,7 +181,7 @@ fn check_stable_keyframes(scene: &Scene) -> (usize, usize) {
                 let (a, b) = (ShapeRef::Robot(RobotShapeId(s)), ShapeRef::Obstacle(ObstacleId(o)));
                 if let Some(p) = proximity(&cm, &kin, a, b, 0.0).unwrap() {
                     assert!(
-                        p.distance >= -PENETRATION_TOLERANCE,
+                        p.distance >= -mcplan_plan::ValidationSettings::default().contact_penetration,
                         "state {}: {} penetrates",
                         f.index,
                         cm.robot_shapes()[s].link

@@ -253,7 +253,7 @@ fn bad_settings_and_mismatched_motions_are_errors() {
         settings: KeyFrameSettings::default(),
         states: Vec::new(),
     };
-    let err = mcplan_plan::plan_motion(&ctx, &mut ws, &keyframes, &settings)
+    let err = mcplan_plan::plan_motion(&ctx, &mut ws, &keyframes, &settings, &ValidationSettings::default())
         .err()
         .unwrap()
         .to_string();

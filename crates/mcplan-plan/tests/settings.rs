@@ -1,7 +1,10 @@
 //! Planner settings as a file: partial files keep the defaults, bad values are named by
 //! their path, and each stage refuses bad settings before it starts.
 
-use mcplan_plan::{ContactSequence, KeyFrames, PlanSettings, PlanningContext, Workspace, plan_keyframes, plan_motion};
+use mcplan_plan::{
+    ContactSequence, KeyFrames, PlanSettings, PlanningContext, ValidationSettings, Workspace, plan_keyframes,
+    plan_motion,
+};
 
 #[test]
 fn a_partial_file_keeps_every_other_default() {
@@ -45,7 +48,7 @@ fn bad_values_are_named_and_refused_by_the_stages() {
     type Spoil = fn(&mut PlanSettings);
     // Each case: the path its error must name (the key as a file spells it), and what it must
     // say the value should be.
-    let cases: [(&str, &str, Spoil); 18] = [
+    let cases: [(&str, &str, Spoil); 20] = [
         ("keyframes.learning_rate", "positive", |s| {
             s.keyframes.learning_rate = 0.0
         }),
@@ -61,6 +64,8 @@ fn bad_values_are_named_and_refused_by_the_stages() {
         ("keyframes.max_iterations", "between 0 and 100000", |s| {
             s.keyframes.max_iterations = usize::MAX
         }),
+        ("keyframes.ik.tolerance", "positive", |s| s.keyframes.ik.tolerance = 0.0),
+        ("motion.ik.tolerance", "positive", |s| s.motion.ik.tolerance = f64::NAN),
         ("motion.arc.min_control_points", "between 2 and 1000", |s| {
             s.motion.arc.min_control_points = 1
         }),
@@ -80,8 +85,8 @@ fn bad_values_are_named_and_refused_by_the_stages() {
         ("motion.free_clearance", "non-negative", |s| {
             s.motion.free_clearance = -1e-3
         }),
-        ("motion.ik_max_iterations", "between 1 and 100000", |s| {
-            s.motion.ik_max_iterations = 0
+        ("motion.ik.max_iterations", "between 1 and 100000", |s| {
+            s.motion.ik.max_iterations = 0
         }),
         ("motion.trajectory.min_segment_duration", "positive", |s| {
             s.motion.trajectory.min_segment_duration = f64::INFINITY
@@ -113,8 +118,24 @@ fn bad_values_are_named_and_refused_by_the_stages() {
         settings: defaults.keyframes,
         states: Vec::new(),
     };
-    assert!(plan_keyframes(&ctx, &mut ws, &empty, &defaults.keyframes).is_ok());
-    let e = plan_motion(&ctx, &mut ws, &no_keyframes, &defaults.motion).unwrap_err();
+    assert!(
+        plan_keyframes(
+            &ctx,
+            &mut ws,
+            &empty,
+            &defaults.keyframes,
+            &ValidationSettings::default()
+        )
+        .is_ok()
+    );
+    let e = plan_motion(
+        &ctx,
+        &mut ws,
+        &no_keyframes,
+        &defaults.motion,
+        &ValidationSettings::default(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("no stable key-frame"), "{e}");
     for (path, must, spoil) in cases {
         let mut s = PlanSettings::default();
@@ -123,13 +144,13 @@ fn bad_values_are_named_and_refused_by_the_stages() {
         assert!(e.contains(&format!("setting {path} must be")), "{path}: {e}");
         assert!(e.contains(must), "{path}: {e}");
         if path.starts_with("keyframes") {
-            let e = plan_keyframes(&ctx, &mut ws, &empty, &s.keyframes)
+            let e = plan_keyframes(&ctx, &mut ws, &empty, &s.keyframes, &ValidationSettings::default())
                 .expect_err(path)
                 .to_string();
             assert!(e.contains(path), "{path}: {e}");
         }
         if path.starts_with("motion") {
-            let e = plan_motion(&ctx, &mut ws, &no_keyframes, &s.motion)
+            let e = plan_motion(&ctx, &mut ws, &no_keyframes, &s.motion, &ValidationSettings::default())
                 .expect_err(path)
                 .to_string();
             assert!(e.contains(path), "{path}: {e}");

@@ -11,17 +11,29 @@ use mcplan_scene::Scene;
 /// The key-frames of `seq`.
 pub fn keyframes_in(robot: &Robot, scene: &Scene, seq: &ContactSequence, settings: KeyFrameSettings) -> KeyFrames {
     let ctx = PlanningContext::new(robot, scene).unwrap();
-    plan_keyframes(&ctx, &mut Workspace::new(&robot.model), seq, &settings)
-        .unwrap()
-        .value
+    plan_keyframes(
+        &ctx,
+        &mut Workspace::new(&robot.model),
+        seq,
+        &settings,
+        &ValidationSettings::default(),
+    )
+    .unwrap()
+    .value
 }
 
 /// The motion through `keyframes`.
 pub fn motion_in(robot: &Robot, scene: &Scene, keyframes: &KeyFrames, settings: MotionSettings) -> MotionPlan {
     let ctx = PlanningContext::new(robot, scene).unwrap();
-    plan_motion(&ctx, &mut Workspace::new(&robot.model), keyframes, &settings)
-        .unwrap()
-        .value
+    plan_motion(
+        &ctx,
+        &mut Workspace::new(&robot.model),
+        keyframes,
+        &settings,
+        &ValidationSettings::default(),
+    )
+    .unwrap()
+    .value
 }
 
 /// The validation of `motion`.
