@@ -51,11 +51,14 @@ pub struct PlanningContext<'a> {
 impl<'a> PlanningContext<'a> {
     /// The context of `robot` in `scene`.
     pub fn new(robot: &'a Robot, scene: &'a Scene) -> Result<Self, PlanError> {
-        let mut collisions = CollisionModel::from_model(&robot.model).map_err(|e| PlanError::Invalid(e.to_string()))?;
+        let mut collisions = CollisionModel::from_model(&robot.model)?;
         for o in &scene.obstacles {
             collisions
                 .add_obstacle(&o.name, o.world_from_box(), &o.geometry())
-                .map_err(|e| PlanError::Invalid(format!("obstacle {:?}: {e}", o.name)))?;
+                .map_err(|source| PlanError::Geometry {
+                    context: format!("obstacle {:?}: ", o.name),
+                    source,
+                })?;
         }
         collisions
             .add_obstacle(
@@ -65,7 +68,10 @@ impl<'a> PlanningContext<'a> {
                     half_extents: Vec3::new(50.0, 50.0, 0.5),
                 },
             )
-            .map_err(|e| PlanError::Invalid(format!("ground: {e}")))?;
+            .map_err(|source| PlanError::Geometry {
+                context: "ground: ".into(),
+                source,
+            })?;
         let mut data = Data::new(&robot.model);
         let mirror_pairs = self_collision_pairs(robot, &collisions, &mut data, SelfPairClass::MirrorLimbs)?;
         let non_adjacent_pairs = self_collision_pairs(robot, &collisions, &mut data, SelfPairClass::NonAdjacent)?;
@@ -156,7 +162,7 @@ fn self_collision_pairs(
             _ => false,
         },
     };
-    let kin = forward_kinematics(model, data, &robot.home).map_err(|e| PlanError::Invalid(e.to_string()))?;
+    let kin = forward_kinematics(model, data, &robot.home)?;
     let shapes = cm.robot_shapes();
     let mut pairs = Vec::new();
     for a in 0..shapes.len() {
@@ -166,9 +172,7 @@ fn self_collision_pairs(
                 continue;
             }
             let (sa, sb) = (ShapeRef::Robot(RobotShapeId(a)), ShapeRef::Robot(RobotShapeId(b)));
-            let apart = proximity(cm, &kin, sa, sb, 0.005)
-                .map_err(|e| PlanError::Invalid(e.to_string()))?
-                .is_none();
+            let apart = proximity(cm, &kin, sa, sb, 0.005)?.is_none();
             if apart {
                 pairs.push((RobotShapeId(a), RobotShapeId(b)));
             }

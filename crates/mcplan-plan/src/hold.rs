@@ -36,12 +36,16 @@ pub struct HeldContact {
 impl HeldContact {
     /// A key-frame's contact, resolved against the robot and the scene.
     pub fn from_keyframe(robot: &Robot, scene: &Scene, c: &KeyFrameContact) -> Result<Self, PlanError> {
-        let contact = robot
-            .contact_id(&c.name)
-            .ok_or_else(|| PlanError::Invalid(format!("unknown contact point {:?}", c.name)))?;
-        let surface = scene
-            .surface(&c.surface)
-            .ok_or_else(|| PlanError::Invalid(format!("unknown surface {:?}", c.surface)))?;
+        let contact = robot.contact_id(&c.name).ok_or_else(|| PlanError::Unknown {
+            state: None,
+            what: "contact point",
+            name: c.name.clone(),
+        })?;
+        let surface = scene.surface(&c.surface).ok_or_else(|| PlanError::Unknown {
+            state: None,
+            what: "surface",
+            name: c.surface.clone(),
+        })?;
         let rotation = mcplan_model::math::quat_from_xyzw(c.quaternion_xyzw, 1e-6)
             .map(|u| u.to_rotation_matrix())
             .ok_or_else(|| PlanError::Invalid(format!("contact {:?}: non-unit quaternion", c.name)))?;

@@ -297,14 +297,16 @@ impl KeyFrameStage<'_, '_> {
         // Resolve contacts: kept ones at the last key-frame's placement, new ones at the references.
         let mut held = Vec::with_capacity(state.contacts.len());
         for c in &state.contacts {
-            let contact = robot
-                .contact_id(&c.name)
-                .ok_or_else(|| PlanError::Invalid(format!("state {index}: unknown contact point {:?}", c.name)))?;
-            let surface = self
-                .ctx
-                .scene
-                .surface(&c.surface)
-                .ok_or_else(|| PlanError::Invalid(format!("state {index}: unknown surface {:?}", c.surface)))?;
+            let contact = robot.contact_id(&c.name).ok_or_else(|| PlanError::Unknown {
+                state: Some(index),
+                what: "contact point",
+                name: c.name.clone(),
+            })?;
+            let surface = self.ctx.scene.surface(&c.surface).ok_or_else(|| PlanError::Unknown {
+                state: Some(index),
+                what: "surface",
+                name: c.surface.clone(),
+            })?;
             // Kept: held by the last stable key-frame at the same demonstrated place (a contact
             // the demonstration moves is placed anew).
             let demonstrated = Vec3::from(c.position);
@@ -366,10 +368,10 @@ impl KeyFrameStage<'_, '_> {
         }
 
         let demonstrated = match state.configuration() {
-            Some(c) => Some(
-                c.to_q(model)
-                    .map_err(|e| PlanError::Invalid(format!("state {index}: posture: {e}")))?,
-            ),
+            Some(c) => Some(c.to_q(model).map_err(|source| PlanError::Model {
+                context: format!("state {index}: posture: "),
+                source,
+            })?),
             None => None,
         };
         let seed = match (last, &demonstrated) {
@@ -427,7 +429,7 @@ impl KeyFrameStage<'_, '_> {
         let q = eval.q.clone();
         let mut held = eval.held.clone();
         // Contacts placed by the IK alone are where it put them (for the next states).
-        let kin = forward_kinematics(model, &mut ws.data, &q).map_err(|e| PlanError::Invalid(e.to_string()))?;
+        let kin = forward_kinematics(model, &mut ws.data, &q)?;
         for h in held.iter_mut().filter(|h| h.height_only) {
             let cp = robot.contact(h.contact);
             let p = kin.world_from_frame(cp.frame).translation.vector;
@@ -451,7 +453,7 @@ impl KeyFrameStage<'_, '_> {
     ) -> Result<KeyFrame, PlanError> {
         let robot = self.ctx.robot;
         let model = &robot.model;
-        let kin = forward_kinematics(model, &mut ws.data, q).map_err(|e| PlanError::Invalid(e.to_string()))?;
+        let kin = forward_kinematics(model, &mut ws.data, q)?;
         let com = kin.com();
         let mut contacts = Vec::with_capacity(held.len());
         let mut support_points = Vec::new();
@@ -511,7 +513,7 @@ impl KeyFrameStage<'_, '_> {
             ..EquilibriumSettings::default()
         };
         let equilibrium = static_equilibrium(&force_points, &com, model.mass(), &eq_settings)
-            .map_err(|e| PlanError::Invalid(format!("state {index}: equilibrium: {e}")))?;
+            .map_err(|source| PlanError::Equilibrium { state: index, source })?;
         if !equilibrium.feasible {
             reasons.push("no contact forces inside the friction cones balance gravity".into());
         }
@@ -521,7 +523,7 @@ impl KeyFrameStage<'_, '_> {
         for o in self.ctx.scene_obstacles() {
             for s in 0..cm.robot_shapes().len() {
                 let (a, b) = (ShapeRef::Robot(mcplan_geometry::RobotShapeId(s)), ShapeRef::Obstacle(o));
-                if let Some(p) = proximity(cm, &kin, a, b, 0.0).map_err(|e| PlanError::Invalid(e.to_string()))?
+                if let Some(p) = proximity(cm, &kin, a, b, 0.0)?
                     && p.distance < -self.tolerances.contact_penetration
                 {
                     reasons.push(format!(
@@ -641,8 +643,7 @@ impl Evaluator<'_, '_, '_> {
         }
         self.solve_ik()?;
         let robot = self.stage.ctx.robot;
-        let kin = forward_kinematics(&robot.model, &mut self.ws.data, &self.q)
-            .map_err(|e| PlanError::Invalid(e.to_string()))?;
+        let kin = forward_kinematics(&robot.model, &mut self.ws.data, &self.q)?;
         let (mut f, mut ls) = (0.0, 0.0);
         let mut grad = vec![0.0; x.len()];
         for (k, &i) in free.iter().enumerate() {
@@ -745,10 +746,7 @@ impl Evaluator<'_, '_, '_> {
             ..IkConstraints::default()
         };
         let problem = IkProblem::new(tasks, constraints, s.ik);
-        let result = self
-            .ws
-            .solve_ik(ctx, &self.stage.ik, &problem, &self.q)
-            .map_err(|e| PlanError::Invalid(format!("IK: {e}")))?;
+        let result = self.ws.solve_ik(ctx, &self.stage.ik, &problem, &self.q)?;
         self.ik_solves += 1;
         self.last_status = result.status;
         self.q = result.q;

@@ -105,7 +105,7 @@ pub(crate) fn minimise(
         evaluations: std::cell::Cell::new(0),
         budget: 3 * s.max_iterations + 10,
     };
-    let invalid = |e: argmin::core::Error| PlanError::Invalid(format!("L-BFGS: {e}"));
+    let invalid = |e: argmin::core::Error| PlanError::Optimiser(e.to_string());
     let condition = ArmijoCondition::new(1e-4).map_err(invalid)?;
     let linesearch = BacktrackingLineSearch::new(condition).rho(0.5).map_err(invalid)?;
     let (tol_grad, tol_cost) = match s.stop {

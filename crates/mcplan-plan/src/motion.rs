@@ -303,8 +303,78 @@ pub(crate) struct MotionStage<'c, 'a, 'w> {
     move_times_ms: Vec<f64>,
 }
 
-/// Why a move could not be made.
-type MoveError = String;
+/// Why one chain's move could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MoveError {
+    /// Without the contacts it breaks, the chain's support Csup spans no area.
+    #[error("the remaining contacts have no support area")]
+    NoSupportArea,
+    /// Csup's polygon shrunk by the CoM margin is empty.
+    #[error("the remaining support is narrower than the CoM margin")]
+    NarrowSupport,
+    /// The weight shift's IK cannot hold the current contacts.
+    #[error(
+        "the contacts cannot be held while shifting the weight (CoM {:.3}, {:.3}, margin {margin:.3}, residual {residual:.1e})",
+        com[0],
+        com[1]
+    )]
+    ShiftSlips {
+        /// Where the CoM went (x, y).
+        com: [f64; 2],
+        /// Its margin in Csup's polygon (m).
+        margin: f64,
+        /// The worst contact residual (m, rad).
+        residual: f64,
+    },
+    /// The transition posture leaves the CoM closer than the CoM margin to Csup's edge.
+    #[error("the CoM stays {margin:.3} m from the remaining support's edge")]
+    ComNearEdge {
+        /// The margin reached (m).
+        margin: f64,
+    },
+    /// A link presses into an obstacle at a control point that cannot be split further.
+    #[error("a link cannot be kept out of the obstacles along the arc (phase {phase:.2})")]
+    ArcObstructed {
+        /// The arc's phase (0 to 1).
+        phase: f64,
+    },
+    /// Csup slips at a control point that cannot be split further.
+    #[error("the supports cannot be held along the arc (phase {phase:.2}, residual {residual:.1e})")]
+    ArcSlips {
+        /// The arc's phase (0 to 1).
+        phase: f64,
+        /// The worst support residual (m, rad).
+        residual: f64,
+    },
+    /// The new contacts cannot be made with Csup held, even relocated.
+    #[error("the new contacts cannot be reached with the others held")]
+    Unreachable,
+    /// The robot model refused a posture.
+    #[error(transparent)]
+    Model(#[from] mcplan_model::ModelError),
+    /// A distance query failed.
+    #[error(transparent)]
+    Geometry(#[from] mcplan_geometry::GeometryError),
+    /// The IK refused a problem.
+    #[error("IK: {0}")]
+    Ik(#[from] mcplan_ik::IkError),
+}
+
+/// Why no move could be made between two key-frames.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TransitionError {
+    /// Each chain that could move, and why it could not.
+    #[error("{}", .0.iter().map(|(chain, e)| format!("{chain}: {e}")).collect::<Vec<_>>().join("; "))]
+    NoMove(Vec<(String, MoveError)>),
+    /// Relocated contacts keep adding moves.
+    #[error("the contact changes do not converge (contacts keep landing short of their targets)")]
+    NotConverging,
+    /// The transition itself failed (a posture the model refused).
+    #[error(transparent)]
+    Move(#[from] MoveError),
+}
 
 /// A move that failed, and whether its transition posture had its CoM row raised (a raised
 /// move is planned again lower: its arc, not its margin, may be what failed).
@@ -344,9 +414,10 @@ impl MotionStage<'_, '_, '_> {
                 .collect()
         };
         let config = |k: &KeyFrame| {
-            k.configuration
-                .to_q(model)
-                .map_err(|e| PlanError::Invalid(format!("key-frame {}: {e}", k.index)))
+            k.configuration.to_q(model).map_err(|source| PlanError::Model {
+                context: format!("key-frame {}: ", k.index),
+                source,
+            })
         };
         let mut postures = vec![Posture {
             q: config(first)?,
@@ -362,8 +433,10 @@ impl MotionStage<'_, '_, '_> {
             let (target, q_b) = (held(b)?, config(b)?);
             let moves = self
                 .transition(&mut postures, b.index, &target, &q_b)
-                .map_err(|reason| {
-                    PlanError::Unstable(format!("transition from state {} to {}: {reason}", a.index, b.index))
+                .map_err(|source| PlanError::Transition {
+                    from: a.index,
+                    to: b.index,
+                    source,
                 })?;
             postures.push(Posture {
                 q: q_b,
@@ -403,7 +476,7 @@ impl MotionStage<'_, '_, '_> {
         state: usize,
         target: &[HeldContact],
         q_target: &DVector<f64>,
-    ) -> Result<Vec<ContactMove>, MoveError> {
+    ) -> Result<Vec<ContactMove>, TransitionError> {
         let mut moves: Vec<ContactMove> = Vec::new();
         let mut budget = 0;
         loop {
@@ -415,9 +488,7 @@ impl MotionStage<'_, '_, '_> {
             // Relocated contacts add moves; a transition that keeps relocating makes no progress.
             budget += 1;
             if budget > 2 * groups.len() + 4 {
-                return Err(
-                    "the contact changes do not converge (contacts keep landing short of their targets)".into(),
-                );
+                return Err(TransitionError::NotConverging);
             }
             // Try the chains in the order whose Csup holds the current CoM best.
             let q = postures.last().map(|p| p.q.clone()).unwrap_or_default();
@@ -463,7 +534,7 @@ impl MotionStage<'_, '_, '_> {
                         done = Some(result);
                         break;
                     }
-                    Err(f) => reasons.push(format!("{}: {}", group.chain, f.reason)),
+                    Err(f) => reasons.push((group.chain.clone(), f.reason)),
                 }
             }
             let Some(PlannedMove {
@@ -472,7 +543,7 @@ impl MotionStage<'_, '_, '_> {
                 pivots,
             }) = done
             else {
-                return Err(reasons.join("; "));
+                return Err(TransitionError::NoMove(reasons));
             };
             // A pivoting toe supports from the posture the move starts at.
             if let Some(last) = postures.last_mut() {
@@ -568,7 +639,7 @@ impl MotionStage<'_, '_, '_> {
     /// at touchdown (reach-to-support: θ ≤ φ; thesis §4.2.3, eq. 4.27).
     fn move_record(&mut self, shift: &WeightShift, group: &Group, arcs: &MoveArcs) -> Result<ContactMove, MoveError> {
         let robot = self.ctx.robot;
-        let kin = forward_kinematics(&robot.model, &mut self.ws.data, &arcs.q).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(&robot.model, &mut self.ws.data, &arcs.q)?;
         let touchdown_angle_deg = arcs
             .makes
             .iter()
@@ -661,7 +732,7 @@ impl MotionStage<'_, '_, '_> {
                         self.settings.free_clearance,
                         &reference,
                     );
-                    let result = self.solve(&problem, &reference).map_err(PlanError::Unstable)?;
+                    let result = self.solve(&problem, &reference)?;
                     q = if held(&result.residuals[..shared.len()], self.settings.hold_tolerance) {
                         result.q
                     } else {
@@ -694,8 +765,7 @@ impl MotionStage<'_, '_, '_> {
             .iter()
             .map(|p| p.q.as_slice()[model.base_nq()..].to_vec())
             .collect();
-        let trajectory = Trajectory::through(names.clone(), waypoints, &self.settings.trajectory)
-            .map_err(|e| PlanError::Invalid(e.to_string()))?;
+        let trajectory = Trajectory::through(names.clone(), waypoints, &self.settings.trajectory)?;
         let base: Vec<BasePlacement> = postures.iter().map(|p| base_placement(model, &p.q)).collect();
         // Support intervals: maximal runs of postures holding the same contact.
         let mut phases: Vec<SupportInterval> = Vec::new();
@@ -786,16 +856,13 @@ impl MotionStage<'_, '_, '_> {
 
     fn solve(&mut self, problem: &IkProblem, seed: &DVector<f64>) -> Result<mcplan_ik::IkResult, MoveError> {
         self.ik_solves += 1;
-        let result = self
-            .ws
-            .solve_ik(self.ctx, &self.ik, problem, seed)
-            .map_err(|e| format!("IK: {e}"))?;
+        let result = self.ws.solve_ik(self.ctx, &self.ik, problem, seed)?;
         self.ik_iterations += result.iterations;
         Ok(result)
     }
 
     fn com(&mut self, q: &DVector<f64>) -> Result<Vector2<f64>, MoveError> {
-        let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q)?;
         let c = kin.com();
         Ok(Vector2::new(c.x, c.y))
     }
@@ -848,7 +915,7 @@ impl MotionStage<'_, '_, '_> {
     /// validation tolerates), over the robot's shapes (m; ≤ 0 when clear, infinite when too
     /// deep to measure).
     fn excess_penetration(&mut self, q: &DVector<f64>, touching: &[BodyId]) -> Result<f64, MoveError> {
-        let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q)?;
         let excess = |p: Result<Option<mcplan_geometry::Proximity>, _>, allowed: f64| match p {
             Ok(Some(p)) => -p.distance - allowed,
             Ok(None) => f64::NEG_INFINITY,
@@ -872,7 +939,7 @@ impl MotionStage<'_, '_, '_> {
     }
 
     fn closest_obstacle(&mut self, q: &DVector<f64>, moving: &[BodyId]) -> Result<Option<(f64, Vec3)>, MoveError> {
-        let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q)?;
         let mut best: Option<(f64, Vec3)> = None;
         for (k, shape) in self.ctx.collisions.robot_shapes().iter().enumerate() {
             if !moving.contains(&shape.body) {
@@ -881,7 +948,7 @@ impl MotionStage<'_, '_, '_> {
             for o in 0..self.ctx.collisions.obstacles().len() {
                 let a = ShapeRef::Robot(mcplan_geometry::RobotShapeId(k));
                 let b = ShapeRef::Obstacle(ObstacleId(o));
-                if let Some(p) = proximity(&self.ctx.collisions, &kin, a, b, 0.1).map_err(|e| e.to_string())?
+                if let Some(p) = proximity(&self.ctx.collisions, &kin, a, b, 0.1)?
                     && best.is_none_or(|(d, _)| p.distance < d)
                 {
                     best = Some((p.distance, -p.normal));

@@ -58,9 +58,10 @@ pub fn retarget(sequence: &ContactSequence, robot: &Robot, scene: &Scene) -> Res
         }
         if let Some(base) = &mut state.base {
             let p = world_from_start * nalgebra::Point3::from(Vec3::from(base.position) * sequence.scale);
-            let pose = base
-                .to_iso()
-                .map_err(|e| PlanError::Invalid(format!("state {i}: base: {e}")))?;
+            let pose = base.to_iso().map_err(|e| PlanError::Model {
+                context: format!("state {i}: base: "),
+                source: e.into(),
+            })?;
             let rotated = world_from_start.rotation * pose.rotation;
             *base = BasePose::from_iso(&mcplan_model::math::Iso3::from_parts(
                 nalgebra::Translation3::from(p.coords),

@@ -46,7 +46,7 @@ impl PlanSettings {
 }
 
 fn invalid(path: &str, value: impl std::fmt::Display, must: &str) -> PlanError {
-    PlanError::Invalid(format!("setting {path} must be {must}, not {value}"))
+    PlanError::setting(path, value, must)
 }
 
 /// Finite and > 0.
@@ -155,9 +155,10 @@ impl MotionSettings {
             "motion.trajectory.min_segment_duration",
             self.trajectory.min_segment_duration,
         )?;
-        self.trajectory
-            .validate()
-            .map_err(|e| PlanError::Invalid(format!("motion.trajectory: {e}")))
+        self.trajectory.validate().map_err(|source| PlanError::Trajectory {
+            context: "motion.trajectory: ".into(),
+            source,
+        })
     }
 }
 

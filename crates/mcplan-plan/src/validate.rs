@@ -175,7 +175,10 @@ pub fn validate(
     let (robot, scene) = (ctx.robot, ctx.scene);
     let model = &robot.model;
     let invalid = |e: String| PlanError::Invalid(format!("validation: {e}"));
-    motion.validate().map_err(|e| invalid(e.to_string()))?;
+    motion.validate().map_err(|source| PlanError::Trajectory {
+        context: "validation: ".into(),
+        source,
+    })?;
     settings.validate()?;
     if motion.duration * settings.rate_hz > 1e8 {
         return Err(invalid(format!("sampling rate {} Hz is not usable", settings.rate_hz)));
@@ -195,7 +198,11 @@ pub fn validate(
             model
                 .joint_id(n)
                 .map(|j| model.q_index(j))
-                .ok_or_else(|| invalid(format!("unknown joint {n:?}")))
+                .ok_or_else(|| PlanError::Unknown {
+                    state: None,
+                    what: "joint",
+                    name: n.clone(),
+                })
         })
         .collect::<Result<_, _>>()?;
     // Supports resolved once: contact id, surface.
@@ -203,12 +210,16 @@ pub fn validate(
         .contact_phases
         .iter()
         .map(|p| {
-            let c = robot
-                .contact_id(&p.contact)
-                .ok_or_else(|| invalid(format!("unknown contact point {:?}", p.contact)))?;
-            let s = scene
-                .surface(&p.surface)
-                .ok_or_else(|| invalid(format!("unknown surface {:?}", p.surface)))?;
+            let c = robot.contact_id(&p.contact).ok_or_else(|| PlanError::Unknown {
+                state: None,
+                what: "contact point",
+                name: p.contact.clone(),
+            })?;
+            let s = scene.surface(&p.surface).ok_or_else(|| PlanError::Unknown {
+                state: None,
+                what: "surface",
+                name: p.surface.clone(),
+            })?;
             Ok((c, s))
         })
         .collect::<Result<_, PlanError>>()?;
@@ -261,7 +272,10 @@ pub fn validate(
                 .max_velocity
                 .max(vel[k].abs(), t, || motion.trajectory.joint_names[k].clone());
         }
-        let kin = forward_kinematics(model, data, &q).map_err(|e| invalid(e.to_string()))?;
+        let kin = forward_kinematics(model, data, &q).map_err(|source| PlanError::Model {
+            context: "validation: ".into(),
+            source,
+        })?;
         // Supports held now, where they are, and the polygon they span.
         let mut points = Vec::new();
         let mut touching: Vec<BodyId> = Vec::new();
@@ -356,13 +370,13 @@ pub fn validate(
             if (wa.translation.vector - wb.translation.vector).norm() > ra + rb {
                 continue;
             }
-            if let Some(p) = proximity(cm, &kin, sa, sb, 0.0).map_err(|e| invalid(e.to_string()))? {
+            if let Some(p) = proximity(cm, &kin, sa, sb, 0.0)? {
                 let (la, lb) = (&cm.robot_shapes()[a.0].link, &cm.robot_shapes()[b.0].link);
                 let what = || format!("{la} / {lb}");
                 report.max_capsule_self_overlap.max(-p.distance, t, what);
                 // Capsules are conservative: confirmed on the exact geometry when there is one.
                 let depth = match ctx.exact_collisions() {
-                    Some(exact) => exact_link_penetration(exact, &kin, la, lb).map_err(invalid)?,
+                    Some(exact) => exact_link_penetration(exact, &kin, la, lb)?,
                     None => -p.distance,
                 };
                 report.max_self_penetration.max(depth, t, what);
@@ -465,10 +479,10 @@ fn exact_link_penetration(
     kin: &mcplan_model::Kinematics,
     a: &str,
     b: &str,
-) -> Result<f64, String> {
+) -> Result<f64, mcplan_geometry::GeometryError> {
     let mut depth = 0.0f64;
-    for (sa, sb) in exact.link_pair_shapes(a, b).map_err(|e| e.to_string())? {
-        if let Some(p) = proximity(exact, kin, sa, sb, 0.0).map_err(|e| e.to_string())? {
+    for (sa, sb) in exact.link_pair_shapes(a, b)? {
+        if let Some(p) = proximity(exact, kin, sa, sb, 0.0)? {
             depth = depth.max(-p.distance);
         }
     }

@@ -168,14 +168,14 @@ impl MotionStage<'_, '_, '_> {
     ) -> Result<(Vec<HeldContact>, ArcEnds), MoveError> {
         let robot = self.ctx.robot;
         let model = &robot.model;
-        let kin = forward_kinematics(model, &mut self.ws.data, q).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(model, &mut self.ws.data, q)?;
         let at = |c: &HeldContact| kin.world_from_frame(robot.contact(c.contact).frame).translation.vector;
         if !group.makes.is_empty() {
             let ends = group.makes.iter().map(|m| (at(m), m.frame_target(robot))).collect();
             return Ok((group.makes.clone(), ends));
         }
         let starts: Vec<Vec3> = group.breaks.iter().map(at).collect();
-        let kin_b = forward_kinematics(model, &mut self.ws.data, q_target).map_err(|e| e.to_string())?;
+        let kin_b = forward_kinematics(model, &mut self.ws.data, q_target)?;
         let ends = group
             .breaks
             .iter()
@@ -195,7 +195,7 @@ impl MotionStage<'_, '_, '_> {
 
     /// Solves the control point at `phase` of the arcs, updating `st`; the reason it failed,
     /// if it did (the caller splits the step).
-    fn control_point(&mut self, path: &ArcPath, st: &mut ArcState, phase: f64) -> Result<Option<String>, MoveError> {
+    fn control_point(&mut self, path: &ArcPath, st: &mut ArcState, phase: f64) -> Result<Option<MoveError>, MoveError> {
         let robot = self.ctx.robot;
         let model = &robot.model;
         let s = *self.settings;
@@ -280,18 +280,16 @@ impl MotionStage<'_, '_, '_> {
                 continue;
             }
             if !clear {
-                return Ok(Some(format!(
-                    "a link cannot be kept out of the obstacles along the arc (phase {phase:.2})"
-                )));
+                return Ok(Some(MoveError::ArcObstructed { phase }));
             }
             if !holds {
                 return Ok(Some(if last {
-                    "the new contacts cannot be reached with the others held".to_string()
+                    MoveError::Unreachable
                 } else {
-                    format!(
-                        "the supports cannot be held along the arc (phase {phase:.2}, residual {:.1e})",
-                        result.residuals[..checked].iter().map(|r| r.max()).fold(0.0, f64::max),
-                    )
+                    MoveError::ArcSlips {
+                        phase,
+                        residual: result.residuals[..checked].iter().map(|r| r.max()).fold(0.0, f64::max),
+                    }
                 }));
             }
             st.q = result.q;
@@ -335,7 +333,7 @@ impl MotionStage<'_, '_, '_> {
         let mut tasks: Vec<Task> = csup.iter().map(|c| c.task(robot)).collect();
         // Aim under the chain's supported mass: the most stable place (thesis §4.2.3, eq. 4.25)
         // and the one that leaves the most room for the moves still to come.
-        let kin = forward_kinematics(model, &mut self.ws.data, seed).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(model, &mut self.ws.data, seed)?;
         let masses: Vec<Vec3> = makes.iter().map(|m| supported_mass(robot, &kin, m.contact)).collect();
         for (m, mass) in makes.iter().zip(masses) {
             let frame = robot.contact(m.contact).frame;
@@ -362,7 +360,7 @@ impl MotionStage<'_, '_, '_> {
         tasks.push(pelvis_task(*pelvis, s.pelvis_weight));
         let problem = self.problem(tasks, Some(com_polygon.clone()), &touching, s.free_clearance, seed);
         let result = self.solve(&problem, seed)?;
-        let kin = forward_kinematics(model, &mut self.ws.data, &result.q).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(model, &mut self.ws.data, &result.q)?;
         let reached: Vec<Vec3> = makes
             .iter()
             .map(|m| touch_point(robot, &kin, m.contact, &m.surface))

@@ -34,8 +34,7 @@ impl MotionStage<'_, '_, '_> {
         let mut base_shift = Vec3::zeros();
         for k in 1..postures.len() {
             let (prev, posture, next) = (&postures[k - 1], &postures[k], postures.get(k + 1));
-            let kin =
-                forward_kinematics(model, &mut self.ws.data, &prev.q).map_err(|e| PlanError::Invalid(e.to_string()))?;
+            let kin = forward_kinematics(model, &mut self.ws.data, &prev.q)?;
             let mut tasks = Vec::with_capacity(posture.supports.len() + 2);
             let mut rolled: Vec<HeldContact> = Vec::with_capacity(posture.supports.len());
             let mut any_rolling = false;
@@ -95,9 +94,7 @@ impl MotionStage<'_, '_, '_> {
             // least half `com_margin`) in the supports of the segments on both sides of it
             // (those held by this posture and the one before, and by this one and the next):
             // where a foot lifts, the CoM must already be over what remains.
-            let com = forward_kinematics(model, &mut self.ws.data, planned)
-                .map_err(|e| PlanError::Invalid(e.to_string()))?
-                .com();
+            let com = forward_kinematics(model, &mut self.ws.data, planned)?.com();
             let com = Vector2::new(com.x, com.y);
             let mut constraint: Option<mcplan_ik::ComPolygon> = None;
             for neighbour in [Some(prev), next].into_iter().flatten() {
@@ -128,25 +125,21 @@ impl MotionStage<'_, '_, '_> {
             pose.translation.vector += base_shift;
             set_base_pose(model, &mut seed, &pose);
             let problem = self.problem(tasks.clone(), constraint.clone(), &touching, s.free_clearance, &seed);
-            let mut result = self.solve(&problem, &seed).map_err(PlanError::Unstable)?;
+            let mut result = self.solve(&problem, &seed)?;
             // An IK stopped at its iteration limit can leave a link pressed into an obstacle
             // (a planted knee's shank into the box edge, 8.7 mm): solved again from its last
             // answer (fresh iterations, the rows of the links near an obstacle there) up to
             // five times, the answer pressing least kept. (Progress comes in steps: 8.7, 3.9,
             // 3.9, then 0.5 mm on the wide-forearm demonstration.)
-            let mut depth = self
-                .excess_penetration(&result.q, &touching)
-                .map_err(PlanError::Unstable)?;
+            let mut depth = self.excess_penetration(&result.q, &touching)?;
             let mut last = result.q.clone();
             for _ in 0..5 {
                 if depth <= 0.0 {
                     break;
                 }
                 let problem = self.problem(tasks.clone(), constraint.clone(), &touching, s.free_clearance, &last);
-                let again = self.solve(&problem, &last).map_err(PlanError::Unstable)?;
-                let pressed = self
-                    .excess_penetration(&again.q, &touching)
-                    .map_err(PlanError::Unstable)?;
+                let again = self.solve(&problem, &last)?;
+                let pressed = self.excess_penetration(&again.q, &touching)?;
                 last = again.q.clone();
                 if pressed < depth {
                     (result, depth) = (again, pressed);

@@ -66,7 +66,7 @@ impl MotionStage<'_, '_, '_> {
         // The IK meets the CoM row to its constraint tolerance (1e-4 m).
         if com_margin < s.com_margin - 1e-4 {
             return Err(MoveFailure {
-                reason: format!("the CoM stays {:.3} m from the remaining support's edge", com_margin),
+                reason: MoveError::ComNearEdge { margin: com_margin },
                 raised: shift.raised,
             });
         }
@@ -98,10 +98,9 @@ impl MotionStage<'_, '_, '_> {
             .collect();
         let polygon = support_polygon(robot, &csup);
         if polygon.is_degenerate() {
-            return Err("the remaining contacts have no support area".into());
+            return Err(MoveError::NoSupportArea);
         }
-        let com_polygon =
-            com_constraint(&polygon, s.com_margin).ok_or("the remaining support is narrower than the CoM margin")?;
+        let com_polygon = com_constraint(&polygon, s.com_margin).ok_or(MoveError::NarrowSupport)?;
         // A support with an area always has an ellipse; should the least-squares fit fail
         // numerically (a near-degenerate conic), the inscribed one stands in.
         let ellipse = SupportEllipse::fit(&polygon, s.ellipse_fit).or_else(|| SupportEllipse::inscribed(&polygon));
@@ -137,7 +136,7 @@ impl MotionStage<'_, '_, '_> {
         group: &Group,
     ) -> Result<(Vec<HeldContact>, Vec<HeldContact>), MoveError> {
         let robot = self.ctx.robot;
-        let kin = forward_kinematics(&robot.model, &mut self.ws.data, q_start).map_err(|e| e.to_string())?;
+        let kin = forward_kinematics(&robot.model, &mut self.ws.data, q_start)?;
         let mut pivots = Vec::new();
         let holds = current
             .iter()
@@ -189,13 +188,11 @@ impl MotionStage<'_, '_, '_> {
             let result = self.solve(&problem, &shift.q)?;
             if !held(&result.residuals[..n], s.hold_tolerance) {
                 let c = self.com(&result.q)?;
-                return Err(format!(
-                    "the contacts cannot be held while shifting the weight (CoM {:.3}, {:.3}, margin {:.3}, residual {:.1e})",
-                    c.x,
-                    c.y,
-                    shift.polygon.signed_margin(&c),
-                    result.residuals[..n].iter().map(|r| r.max()).fold(0.0, f64::max)
-                ));
+                return Err(MoveError::ShiftSlips {
+                    com: [c.x, c.y],
+                    margin: shift.polygon.signed_margin(&c),
+                    residual: result.residuals[..n].iter().map(|r| r.max()).fold(0.0, f64::max),
+                });
             }
             // An IK stopped short of its clearance rows can press a link into the obstacle:
             // the weight shift ends at the last posture that keeps clear.
