@@ -6,11 +6,13 @@
 
 use std::sync::OnceLock;
 
-use mcplan_geometry::{CollisionModel, ObstacleId, RobotShapeId, ShapeRef, proximity};
+use mcplan_geometry::{
+    CollisionModel, GeometryError, ObstacleId, Proximity, RobotShape, RobotShapeId, ShapeRef, proximity,
+};
 use mcplan_ik::{IkProblem, IkResult, IkSettings, IkSolver};
 use mcplan_model::math::{Iso3, Vec3};
 use mcplan_model::shape::Geometry;
-use mcplan_model::{BodyId, Data, Model, forward_kinematics};
+use mcplan_model::{BodyId, Data, Kinematics, Model, forward_kinematics};
 use mcplan_robot::Robot;
 use mcplan_scene::Scene;
 use nalgebra::DVector;
@@ -91,12 +93,12 @@ impl<'a> PlanningContext<'a> {
     }
 
     /// The scene's obstacles in the collision model (the ground slab is not one of them).
-    pub fn scene_obstacles(&self) -> impl Iterator<Item = ObstacleId> + use<> {
+    pub fn scene_obstacles(&self) -> impl Iterator<Item = ObstacleId> + Clone + use<> {
         (0..self.scene.obstacles.len()).map(ObstacleId)
     }
 
     /// Every obstacle of the collision model: the scene's, then the ground slab.
-    pub fn obstacles(&self) -> impl Iterator<Item = ObstacleId> + use<> {
+    pub fn obstacles(&self) -> impl Iterator<Item = ObstacleId> + Clone + use<> {
         (0..self.collisions.obstacles().len()).map(ObstacleId)
     }
 
@@ -111,6 +113,31 @@ impl<'a> PlanningContext<'a> {
             SelfPairClass::MirrorLimbs => &self.mirror_pairs,
             SelfPairClass::NonAdjacent => &self.non_adjacent_pairs,
         }
+    }
+
+    /// The signed distance of each robot shape that `shape` accepts to each of `obstacles`,
+    /// shape by shape, for the pairs closer than `max_distance` (m; farther ones are rejected
+    /// cheaply first): the one scan of every stage that judges penetration or clearance. A
+    /// pair whose penetration the query cannot measure (too deep for parry's EPA, pairs not in
+    /// closed form) gives its error.
+    pub fn obstacle_distances<'s>(
+        &'s self,
+        kin: &'s Kinematics<'_>,
+        shape: impl Fn(&RobotShape) -> bool + 's,
+        obstacles: impl Iterator<Item = ObstacleId> + Clone + 's,
+        max_distance: f64,
+    ) -> impl Iterator<Item = (RobotShapeId, ObstacleId, Result<Proximity, GeometryError>)> + 's {
+        let cm = &self.collisions;
+        (0..cm.robot_shapes().len())
+            .filter(move |&s| shape(&cm.robot_shapes()[s]))
+            .flat_map(move |s| obstacles.clone().map(move |o| (RobotShapeId(s), o)))
+            .filter_map(move |(s, o)| {
+                match proximity(cm, kin, ShapeRef::Robot(s), ShapeRef::Obstacle(o), max_distance) {
+                    Ok(None) => None,
+                    Ok(Some(p)) => Some((s, o, Ok(p))),
+                    Err(e) => Some((s, o, Err(e))),
+                }
+            })
     }
 
     /// The robot's exact collision model (mesh hulls), if it has exact geometry that builds.

@@ -11,7 +11,7 @@
 use mcplan_robot::ModelConfiguration;
 use std::time::Instant;
 
-use mcplan_geometry::{ShapeRef, proximity};
+use mcplan_geometry::ShapeRef;
 use mcplan_ik::{Clearance, IkBudget, IkConstraints, IkProblem, IkSettings, IkStatus, Task, TaskKind};
 use mcplan_model::math::{Iso3, Vec3, quat_to_xyzw};
 use mcplan_model::{BodyId, forward_kinematics};
@@ -519,21 +519,26 @@ impl KeyFrameStage<'_, '_> {
         }
         // Penetration of the scene's obstacles (not the ground) by any robot shape (touching
         // contacts allowed to 3 mm).
+        // The first shape that does, for each obstacle.
         let cm = &self.ctx.collisions;
-        for o in self.ctx.scene_obstacles() {
-            for s in 0..cm.robot_shapes().len() {
-                let (a, b) = (ShapeRef::Robot(mcplan_geometry::RobotShapeId(s)), ShapeRef::Obstacle(o));
-                if let Some(p) = proximity(cm, &kin, a, b, 0.0)?
-                    && p.distance < -self.tolerances.contact_penetration
-                {
-                    reasons.push(format!(
-                        "{} penetrates {} by {:.1} mm",
-                        cm.robot_shapes()[s].link,
-                        cm.obstacles()[o.0].name,
-                        -p.distance * 1e3
-                    ));
-                    break;
-                }
+        let mut first: Vec<Option<(mcplan_geometry::RobotShapeId, f64)>> = vec![None; cm.obstacles().len()];
+        for (s, o, p) in self
+            .ctx
+            .obstacle_distances(&kin, |_| true, self.ctx.scene_obstacles(), 0.0)
+        {
+            let p = p?;
+            if p.distance < -self.tolerances.contact_penetration && first[o.0].is_none() {
+                first[o.0] = Some((s, -p.distance));
+            }
+        }
+        for (o, hit) in first.iter().enumerate() {
+            if let Some((s, depth)) = hit {
+                reasons.push(format!(
+                    "{} penetrates {} by {:.1} mm",
+                    cm.robot_shapes()[s.0].link,
+                    cm.obstacles()[o].name,
+                    depth * 1e3
+                ));
             }
         }
         let stable = reasons.is_empty();

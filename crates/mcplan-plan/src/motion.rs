@@ -21,7 +21,7 @@
 //! interpolation of the trajectory keeps the contacts in place. The trajectory is then the
 //! rest-to-rest cubic through every posture at ≤ `v_max` (mcplan-trajectory).
 
-use mcplan_geometry::{ObstacleId, ShapeRef, proximity};
+use mcplan_geometry::{ShapeRef, proximity};
 use mcplan_ik::{Axes, ComPolygon, IkBudget, IkConstraints, IkProblem, IkSettings, Task, TaskKind};
 use mcplan_model::configuration::{base_pose, set_base_pose};
 use mcplan_model::math::Vec3;
@@ -916,43 +916,36 @@ impl MotionStage<'_, '_, '_> {
     /// deep to measure).
     fn excess_penetration(&mut self, q: &DVector<f64>, touching: &[BodyId]) -> Result<f64, MoveError> {
         let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q)?;
-        let excess = |p: Result<Option<mcplan_geometry::Proximity>, _>, allowed: f64| match p {
-            Ok(Some(p)) => -p.distance - allowed,
-            Ok(None) => f64::NEG_INFINITY,
-            // Too deep for parry's EPA to measure (pairs not in closed form: meshes, boxes).
-            Err(_) => f64::INFINITY,
-        };
-        let mut worst = f64::NEG_INFINITY;
-        for (k, shape) in self.ctx.collisions.robot_shapes().iter().enumerate() {
-            let allowed = if touching.contains(&shape.body) {
-                0.5 * self.tolerances.contact_penetration
-            } else {
-                0.5 * self.tolerances.penetration
-            };
-            for o in 0..self.ctx.collisions.obstacles().len() {
-                let a = ShapeRef::Robot(mcplan_geometry::RobotShapeId(k));
-                let b = ShapeRef::Obstacle(ObstacleId(o));
-                worst = worst.max(excess(proximity(&self.ctx.collisions, &kin, a, b, 0.0), allowed));
-            }
-        }
+        let shapes = self.ctx.collisions.robot_shapes();
+        let worst = self
+            .ctx
+            .obstacle_distances(&kin, |_| true, self.ctx.obstacles(), 0.0)
+            .map(|(s, _, p)| {
+                let allowed = if touching.contains(&shapes[s.0].body) {
+                    0.5 * self.tolerances.contact_penetration
+                } else {
+                    0.5 * self.tolerances.penetration
+                };
+                match p {
+                    Ok(p) => -p.distance - allowed,
+                    // Too deep for parry's EPA to measure (pairs not in closed form: meshes, boxes).
+                    Err(_) => f64::INFINITY,
+                }
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
         Ok(worst)
     }
 
     fn closest_obstacle(&mut self, q: &DVector<f64>, moving: &[BodyId]) -> Result<Option<(f64, Vec3)>, MoveError> {
         let kin = forward_kinematics(&self.ctx.robot.model, &mut self.ws.data, q)?;
         let mut best: Option<(f64, Vec3)> = None;
-        for (k, shape) in self.ctx.collisions.robot_shapes().iter().enumerate() {
-            if !moving.contains(&shape.body) {
-                continue;
-            }
-            for o in 0..self.ctx.collisions.obstacles().len() {
-                let a = ShapeRef::Robot(mcplan_geometry::RobotShapeId(k));
-                let b = ShapeRef::Obstacle(ObstacleId(o));
-                if let Some(p) = proximity(&self.ctx.collisions, &kin, a, b, 0.1)?
-                    && best.is_none_or(|(d, _)| p.distance < d)
-                {
-                    best = Some((p.distance, -p.normal));
-                }
+        let nearby = self
+            .ctx
+            .obstacle_distances(&kin, |shape| moving.contains(&shape.body), self.ctx.obstacles(), 0.1);
+        for (_, _, p) in nearby {
+            let p = p?;
+            if best.is_none_or(|(d, _)| p.distance < d) {
+                best = Some((p.distance, -p.normal));
             }
         }
         Ok(best)
@@ -1052,5 +1045,145 @@ fn interval(robot: &Robot, c: &HeldContact, start: f64, end: f64) -> SupportInte
         start,
         end,
         position: [c.point.x, c.point.y, c.point.z],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The steps of a move alone, on the first move of the thesis climb (state 0 to 1: the
+    //! left hand onto the box, both feet held): each checked for what it must leave true.
+
+    use super::*;
+    use crate::{ContactSequence, KeyFrameSettings, plan_keyframes, retarget};
+
+    /// Runs `f` on a motion stage over the thesis climb's key-frames, with the first move's
+    /// start posture, contacts, chain group and target key-frame.
+    fn first_move<R>(f: impl FnOnce(&mut MotionStage, &DVector<f64>, &[HeldContact], &Group, &DVector<f64>) -> R) -> R {
+        let robot = mcplan_robot::builtin("coman").unwrap();
+        let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+        let demo = ContactSequence::from_toml(include_str!("../../../demos/climb_box.toml")).unwrap();
+        let ctx = PlanningContext::new(&robot, &scene).unwrap();
+        let mut ws = Workspace::new(&robot.model);
+        let tolerances = ValidationSettings::default();
+        let seq = retarget(&demo, &robot, &scene).unwrap();
+        let keyframes = plan_keyframes(&ctx, &mut ws, &seq, &KeyFrameSettings::default(), &tolerances)
+            .unwrap()
+            .value;
+        let held = |k: &KeyFrame| -> Vec<HeldContact> {
+            k.contacts
+                .iter()
+                .map(|c| HeldContact::from_keyframe(&robot, &scene, c).unwrap())
+                .collect()
+        };
+        let (a, b) = (&keyframes.states[0], &keyframes.states[1]);
+        let (current, target) = (held(a), held(b));
+        let (q_a, q_b) = (
+            a.configuration.to_q(&robot.model).unwrap(),
+            b.configuration.to_q(&robot.model).unwrap(),
+        );
+        let settings = MotionSettings::default();
+        let mut stage = MotionStage {
+            ctx: &ctx,
+            ws: &mut ws,
+            settings: &settings,
+            tolerances: &tolerances,
+            ik: ik_settings(),
+            ik_solves: 0,
+            ik_iterations: 0,
+            move_times_ms: Vec::new(),
+        };
+        let groups = stage.changes(&current, &target);
+        assert_eq!(groups.len(), 1, "one chain moves: {groups:?}");
+        assert_eq!(groups[0].makes.len(), 1);
+        f(&mut stage, &q_a, &current, &groups[0], &q_b)
+    }
+
+    /// The worst error (m) of the contacts `holds` at `q`.
+    fn hold_error(stage: &mut MotionStage, q: &DVector<f64>, holds: &[HeldContact]) -> f64 {
+        let robot = stage.ctx.robot;
+        let kin = forward_kinematics(&robot.model, &mut stage.ws.data, q).unwrap();
+        holds
+            .iter()
+            .map(|h| {
+                (kin.world_from_frame(robot.contact(h.contact).frame).translation.vector - h.frame_target(robot)).norm()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn the_weight_shift_holds_every_contact_and_leaves_the_com_inside_the_remaining_support() {
+        first_move(|stage, q, current, group, _| {
+            let s = *stage.settings;
+            let shift = stage.weight_shift(q, current, group, s.break_margin).unwrap();
+            // The CoM is inside Csup's polygon by the margin (to the IK's row tolerance), and the
+            // pelvis loop's goal is met: in the ellipse and centred or raised.
+            assert!(shift.com_margin() >= s.com_margin - 1e-4, "{}", shift.com_margin());
+            assert!(
+                shift.com_margin() >= s.centring_margin - 1e-4 || shift.raised,
+                "{}",
+                shift.com_margin()
+            );
+            let com = stage.com(&shift.q).unwrap();
+            assert!((com - shift.com).norm() < 1e-12, "the recorded CoM is the posture's");
+            // Every current contact is where it was.
+            assert!(
+                hold_error(stage, &shift.q, &shift.holds) <= s.hold_tolerance,
+                "contacts moved"
+            );
+            assert!(
+                hold_error(stage, q, &shift.holds) <= s.hold_tolerance,
+                "the holds are the start's"
+            );
+            // The hand is yet to land: Csup is every current contact (the feet), and the move's
+            // arc keeps at least the margin the loop reached.
+            assert_eq!(shift.csup.len(), current.len());
+            assert!(
+                stage
+                    .clear(
+                        &shift.q,
+                        &contact_bodies(&stage.ctx.robot.model, stage.ctx.robot, &shift.holds)
+                    )
+                    .unwrap()
+            );
+        });
+    }
+
+    #[test]
+    fn the_arc_keeps_the_supports_and_its_clearance_and_lands_the_contact() {
+        first_move(|stage, q, current, group, q_target| {
+            let s = *stage.settings;
+            let shift = stage.weight_shift(q, current, group, s.break_margin).unwrap();
+            let arcs = stage.arcs(&shift, group, 1, q_target).unwrap();
+            assert!(
+                arcs.control_points >= s.arc.min_control_points,
+                "{}",
+                arcs.control_points
+            );
+            assert_eq!(arcs.postures.len(), arcs.control_points);
+            // Along the arc Csup stays put and the CoM in its polygon by the arc's margin.
+            for p in &arcs.postures {
+                assert!(hold_error(stage, &p.q, &shift.csup) <= s.hold_tolerance);
+                let margin = shift.polygon.signed_margin(&stage.com(&p.q).unwrap());
+                assert!(margin >= s.com_margin - 1e-4, "{margin}");
+            }
+            // The moving chain passed no obstacle nearer than p_safe (eq. 4.30), and no link
+            // pressed into one.
+            assert!(
+                arcs.min_clearance >= s.arc.safety_distance - 1e-3,
+                "{}",
+                arcs.min_clearance
+            );
+            let touching = contact_bodies(&stage.ctx.robot.model, stage.ctx.robot, &shift.csup);
+            for p in &arcs.postures[..arcs.postures.len() - 1] {
+                assert!(stage.excess_penetration(&p.q, &touching).unwrap() <= 0.0);
+            }
+            // The last posture puts the hand on the box where it was to land.
+            let last = arcs.postures.last().unwrap();
+            assert_eq!(last.supports.len(), shift.csup.len() + 1);
+            assert!(hold_error(stage, &last.q, &arcs.makes) <= s.hold_tolerance);
+            if arcs.relocations == 0 {
+                assert!(arcs.makes[0].same_as(&group.makes[0]), "landed where planned");
+            }
+        });
     }
 }

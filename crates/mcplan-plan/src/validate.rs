@@ -5,8 +5,9 @@
 //! penetration of the obstacles or the ground
 //! other than at contact points, no self-penetration, and the clearance of the free links.
 
-use mcplan_geometry::{CollisionModel, ObstacleId, RobotShapeId, ShapeRef, proximity};
+use mcplan_geometry::{CollisionModel, ShapeRef, proximity};
 use mcplan_model::configuration::set_base_pose;
+use mcplan_model::math::pose::QUATERNION_TOLERANCE;
 use mcplan_model::math::{Vec3, iso_from_quat, log3, quat_from_xyzw};
 use mcplan_model::{BodyId, forward_kinematics};
 use mcplan_robot::{ContactId, ContactKind};
@@ -165,13 +166,45 @@ pub struct ValidationReport {
     pub failures: Vec<String>,
 }
 
-/// Checks `motion` for the context's robot in its scene at `settings.rate_hz`.
+/// Checks `motion` for the context's robot in its scene at `settings.rate_hz`: at each sample
+/// its joints, its supports, the robot against the obstacles and against itself; then each
+/// figure against its limit.
 pub fn validate(
     ctx: &PlanningContext<'_>,
     ws: &mut Workspace,
     motion: &Motion,
     settings: &ValidationSettings,
 ) -> Result<ValidationReport, PlanError> {
+    let resolved = resolve(ctx, motion, settings)?;
+    let times = sample_times(motion.duration, settings.rate_hz);
+    let mut report = ValidationReport::empty(times.len(), settings.rate_hz);
+    let mut sampler = Sampler::new(ctx.model(), motion);
+    let mut rolling = vec![None; resolved.phases.len()];
+    for &t in &times {
+        let (q, vel) = sampler.at(motion, &resolved.columns, t)?;
+        check_joints(&mut report, ctx.model(), motion, &resolved.columns, q, vel, t);
+        let kin = forward_kinematics(ctx.model(), &mut ws.data, q).map_err(|source| PlanError::Model {
+            context: "validation: ".into(),
+            source,
+        })?;
+        check_supports(&mut report, ctx, motion, &resolved.phases, &kin, &mut rolling, t);
+        let touching = touching_bodies(ctx, motion, &resolved.phases, t);
+        check_obstacles(&mut report, ctx, &kin, &touching, t);
+        check_self_collisions(&mut report, ctx, &kin, t)?;
+    }
+    judge(&mut report, settings);
+    Ok(report)
+}
+
+/// What the validation resolves once: the model's `q` index of each trajectory column, and
+/// each contact phase's contact point and surface.
+struct Resolved {
+    columns: Vec<usize>,
+    phases: Vec<(ContactId, Surface)>,
+}
+
+/// Checks that `motion` fits the context's robot and scene and the settings are usable.
+fn resolve(ctx: &PlanningContext<'_>, motion: &Motion, settings: &ValidationSettings) -> Result<Resolved, PlanError> {
     let (robot, scene) = (ctx.robot, ctx.scene);
     let model = &robot.model;
     let invalid = |e: String| PlanError::Invalid(format!("validation: {e}"));
@@ -190,7 +223,7 @@ pub fn validate(
             model.joints.len()
         )));
     }
-    let columns: Vec<usize> = motion
+    let columns = motion
         .trajectory
         .joint_names
         .iter()
@@ -205,8 +238,7 @@ pub fn validate(
                 })
         })
         .collect::<Result<_, _>>()?;
-    // Supports resolved once: contact id, surface.
-    let phases: Vec<(ContactId, Surface)> = motion
+    let phases = motion
         .contact_phases
         .iter()
         .map(|p| {
@@ -223,166 +255,235 @@ pub fn validate(
             Ok((c, s))
         })
         .collect::<Result<_, PlanError>>()?;
-    let cm = &ctx.collisions;
-    let ground_id = ctx.ground().0;
-    let data = &mut ws.data;
-    let self_pairs = ctx.self_pairs(SelfPairClass::NonAdjacent);
+    Ok(Resolved { columns, phases })
+}
 
-    let times = sample_times(motion.duration, settings.rate_hz);
-    let n = motion.trajectory.joint_count();
-    let (mut joints, mut vel) = (vec![0.0; n], vec![0.0; n]);
-    let mut q = DVector::zeros(model.nq());
-    let mut report = ValidationReport {
-        samples: times.len(),
-        rate_hz: settings.rate_hz,
-        joint_limit_violation: Extreme::new(0.0),
-        max_velocity: Extreme::new(0.0),
-        min_com_margin: Extreme::new(f64::INFINITY),
-        max_contact_slip: Extreme::new(0.0),
-        max_penetration: Extreme::new(0.0),
-        max_contact_penetration: Extreme::new(0.0),
-        max_self_penetration: Extreme::new(0.0),
-        max_capsule_self_overlap: Extreme::new(0.0),
-        max_contact_rolling: Extreme::new(0.0),
-        max_contact_sliding: Extreme::new(0.0),
-        max_contact_spin: Extreme::new(0.0),
-        max_off_surface: Extreme::new(0.0),
-        min_clearance: Extreme::new(f64::INFINITY),
-        passed: true,
-        failures: Vec::new(),
-    };
-    let shapes = cm.robot_shapes().len();
-    // Per phase of a point contact: its frame's orientation at the last sample, the rolling
-    // displacement and the turn about the normal so far.
-    let mut rolling: Vec<Option<(Rotation3<f64>, Vec3, f64)>> = vec![None; phases.len()];
-    for &t in &times {
-        motion.trajectory.position_at(t, &mut joints);
-        motion.trajectory.velocity_at(t, &mut vel);
+/// The configuration and joint velocities of a motion at a time, in reused buffers.
+struct Sampler<'m> {
+    model: &'m mcplan_model::Model,
+    joints: Vec<f64>,
+    vel: Vec<f64>,
+    q: DVector<f64>,
+}
+
+impl<'m> Sampler<'m> {
+    fn new(model: &'m mcplan_model::Model, motion: &Motion) -> Self {
+        let n = motion.trajectory.joint_count();
+        Self {
+            model,
+            joints: vec![0.0; n],
+            vel: vec![0.0; n],
+            q: DVector::zeros(model.nq()),
+        }
+    }
+
+    /// `q` and the trajectory's joint velocities at `t`.
+    fn at(&mut self, motion: &Motion, columns: &[usize], t: f64) -> Result<(&DVector<f64>, &[f64]), PlanError> {
+        motion.trajectory.position_at(t, &mut self.joints);
+        motion.trajectory.velocity_at(t, &mut self.vel);
         for (k, &i) in columns.iter().enumerate() {
-            q[i] = joints[k];
+            self.q[i] = self.joints[k];
         }
         let base = motion.base_at(t);
-        let rotation = quat_from_xyzw(base.quaternion_xyzw, 1e-6).ok_or_else(|| invalid("base quaternion".into()))?;
-        set_base_pose(model, &mut q, &iso_from_quat(Vec3::from(base.position), &rotation));
-        for (k, &i) in columns.iter().enumerate() {
-            let j = &model.joints[i - model.base_nq()];
-            let over = (j.lower - q[i]).max(q[i] - j.upper).max(0.0);
-            report.joint_limit_violation.max(over, t, || j.name.clone());
-            report
-                .max_velocity
-                .max(vel[k].abs(), t, || motion.trajectory.joint_names[k].clone());
+        let rotation = quat_from_xyzw(base.quaternion_xyzw, QUATERNION_TOLERANCE)
+            .ok_or_else(|| PlanError::Invalid("validation: base quaternion".into()))?;
+        set_base_pose(
+            self.model,
+            &mut self.q,
+            &iso_from_quat(Vec3::from(base.position), &rotation),
+        );
+        Ok((&self.q, &self.vel))
+    }
+}
+
+/// Joint limits and the velocity limit at one sample.
+fn check_joints(
+    report: &mut ValidationReport,
+    model: &mcplan_model::Model,
+    motion: &Motion,
+    columns: &[usize],
+    q: &DVector<f64>,
+    vel: &[f64],
+    t: f64,
+) {
+    for (k, &i) in columns.iter().enumerate() {
+        let j = &model.joints[i - model.base_nq()];
+        let over = (j.lower - q[i]).max(q[i] - j.upper).max(0.0);
+        report.joint_limit_violation.max(over, t, || j.name.clone());
+        report
+            .max_velocity
+            .max(vel[k].abs(), t, || motion.trajectory.joint_names[k].clone());
+    }
+}
+
+/// Per phase of a point contact: its frame's orientation at the last sample, the rolling
+/// displacement and the turn about the normal so far.
+type Rolling = Option<(Rotation3<f64>, Vec3, f64)>;
+
+/// The supports held at `t`: each one's slip (a sole's move from where its phase holds it, a
+/// sphere's sliding, its move less its rolling), its rolling and spin, how far it lies off
+/// its surface, and the CoM's margin in the polygon they span.
+fn check_supports(
+    report: &mut ValidationReport,
+    ctx: &PlanningContext<'_>,
+    motion: &Motion,
+    phases: &[(ContactId, Surface)],
+    kin: &mcplan_model::Kinematics<'_>,
+    rolling: &mut [Rolling],
+    t: f64,
+) {
+    let robot = ctx.robot;
+    let mut points = Vec::new();
+    for (k, (p, (c, surface))) in motion.contact_phases.iter().zip(phases).enumerate() {
+        if !(p.start <= t && t <= p.end) {
+            continue;
         }
-        let kin = forward_kinematics(model, data, &q).map_err(|source| PlanError::Model {
-            context: "validation: ".into(),
-            source,
-        })?;
-        // Supports held now, where they are, and the polygon they span.
-        let mut points = Vec::new();
-        let mut touching: Vec<BodyId> = Vec::new();
-        // Links may touch the obstacle where a contact is held during this segment (landing
-        // at its end or lifting at its start).
-        let knots = &motion.trajectory.knots;
-        let (seg_start, seg_end) = match motion.trajectory.blend_at(t) {
-            Some((k, _)) => (knots[k], knots[k + 1]),
-            None => (t, t),
-        };
-        for (p, (c, _)) in motion.contact_phases.iter().zip(&phases) {
-            if p.start <= seg_end && p.end >= seg_start {
-                let body = model.frame(robot.contact(*c).frame).body;
-                touching.extend(
-                    (0..model.bodies.len())
-                        .map(BodyId)
-                        .filter(|&b| tree_neighbours(model, body, b)),
-                );
-            }
+        let at = touch_point(robot, kin, *c, surface);
+        let moved = at - Vec3::from(p.position);
+        let cp = robot.contact(*c);
+        let placement = kin.world_from_frame(cp.frame);
+        if cp.kind == ContactKind::Point {
+            let now = placement.rotation;
+            let (before, rolled, spin) = rolling[k].get_or_insert((now, Vec3::zeros(), 0.0));
+            let turn = log3(&(now * before.inverse()));
+            *rolled += cp.radius * turn.cross(&surface.normal());
+            *spin += turn.dot(&surface.normal());
+            *before = now;
+            report.max_contact_rolling.max(rolled.norm(), t, || p.contact.clone());
+            report.max_contact_spin.max(spin.abs(), t, || p.contact.clone());
+            // What the sphere's surface slides over the support: its touch point's move less
+            // what rolling explains.
+            let sliding = (moved - *rolled).norm();
+            report.max_contact_sliding.max(sliding, t, || p.contact.clone());
+            report.max_contact_slip.max(sliding, t, || p.contact.clone());
+        } else {
+            report.max_contact_slip.max(moved.norm(), t, || p.contact.clone());
         }
-        for (k, (p, (c, surface))) in motion.contact_phases.iter().zip(&phases).enumerate() {
-            if !(p.start <= t && t <= p.end) {
-                continue;
-            }
-            let at = touch_point(robot, &kin, *c, surface);
-            let moved = at - Vec3::from(p.position);
-            let cp = robot.contact(*c);
-            let placement = kin.world_from_frame(cp.frame);
-            if cp.kind == ContactKind::Point {
-                let now = placement.rotation;
-                let (before, rolled, spin) = rolling[k].get_or_insert((now, Vec3::zeros(), 0.0));
-                let turn = log3(&(now * before.inverse()));
-                *rolled += cp.radius * turn.cross(&surface.normal());
-                *spin += turn.dot(&surface.normal());
-                *before = now;
-                report.max_contact_rolling.max(rolled.norm(), t, || p.contact.clone());
-                report.max_contact_spin.max(spin.abs(), t, || p.contact.clone());
-                // What the sphere's surface slides over the support: its touch point's move
-                // less what rolling explains.
-                let sliding = (moved - *rolled).norm();
-                report.max_contact_sliding.max(sliding, t, || p.contact.clone());
-                report.max_contact_slip.max(sliding, t, || p.contact.clone());
-            } else {
-                report.max_contact_slip.max(moved.norm(), t, || p.contact.clone());
-            }
-            for v in touch_points(cp, placement, at) {
-                let [x, y] = surface.clamp_xy([v.x, v.y], 0.0);
-                let off = Vector2::new(v.x - x, v.y - y).norm();
-                report.max_off_surface.max(off, t, || p.contact.clone());
-                points.push(Vector2::new(v.x, v.y));
-            }
+        for v in touch_points(cp, placement, at) {
+            let [x, y] = surface.clamp_xy([v.x, v.y], 0.0);
+            let off = Vector2::new(v.x - x, v.y - y).norm();
+            report.max_off_surface.max(off, t, || p.contact.clone());
+            points.push(Vector2::new(v.x, v.y));
         }
-        let com = kin.com();
-        let margin = SupportPolygon::from_points(&points).signed_margin(&Vector2::new(com.x, com.y));
-        report.min_com_margin.min(margin, t, String::new);
-        for s in 0..shapes {
-            let shape = &cm.robot_shapes()[s];
-            let in_contact = touching.contains(&shape.body);
-            // Far links are rejected inside `proximity` (against each box, ground slab included).
-            for o in 0..cm.obstacles().len() {
-                let (a, b) = (ShapeRef::Robot(RobotShapeId(s)), ShapeRef::Obstacle(ObstacleId(o)));
-                let what = || format!("{} / {}", shape.link, cm.obstacles()[o].name);
-                // A penetration too deep for parry's EPA to measure counts as a deep one (pairs
-                // not in closed form: mesh hulls, boxes).
-                let p = match proximity(cm, &kin, a, b, CHECKED_DISTANCE) {
-                    Ok(Some(p)) => p,
-                    Ok(None) => continue,
-                    Err(_) => mcplan_geometry::Proximity {
-                        distance: -UNMEASURED_DEPTH,
-                        point_a: Vec3::zeros(),
-                        point_b: Vec3::zeros(),
-                        normal: Vec3::z(),
-                    },
-                };
-                if in_contact {
-                    report.max_contact_penetration.max(-p.distance, t, what);
-                } else {
-                    report.max_penetration.max(-p.distance, t, what);
-                    if o != ground_id {
-                        report.min_clearance.min(p.distance, t, what);
-                    }
-                }
-            }
-        }
-        for &(a, b) in self_pairs {
-            let (sa, sb) = (ShapeRef::Robot(a), ShapeRef::Robot(b));
-            let (wa, wb) = (cm.world_from_shape(&kin, sa), cm.world_from_shape(&kin, sb));
-            let (ra, rb) = (
-                cm.robot_shapes()[a.0].bounding_radius(),
-                cm.robot_shapes()[b.0].bounding_radius(),
+    }
+    let com = kin.com();
+    let margin = SupportPolygon::from_points(&points).signed_margin(&Vector2::new(com.x, com.y));
+    report.min_com_margin.min(margin, t, String::new);
+}
+
+/// The bodies that may touch an obstacle at `t`: those carrying a contact held during the
+/// trajectory's segment at `t` (landing at its end or lifting at its start), and their tree
+/// neighbours.
+fn touching_bodies(ctx: &PlanningContext<'_>, motion: &Motion, phases: &[(ContactId, Surface)], t: f64) -> Vec<BodyId> {
+    let model = ctx.model();
+    let knots = &motion.trajectory.knots;
+    let (seg_start, seg_end) = match motion.trajectory.blend_at(t) {
+        Some((k, _)) => (knots[k], knots[k + 1]),
+        None => (t, t),
+    };
+    let mut touching = Vec::new();
+    for (p, (c, _)) in motion.contact_phases.iter().zip(phases) {
+        if p.start <= seg_end && p.end >= seg_start {
+            let body = model.frame(ctx.robot.contact(*c).frame).body;
+            touching.extend(
+                (0..model.bodies.len())
+                    .map(BodyId)
+                    .filter(|&b| tree_neighbours(model, body, b)),
             );
-            if (wa.translation.vector - wb.translation.vector).norm() > ra + rb {
-                continue;
-            }
-            if let Some(p) = proximity(cm, &kin, sa, sb, 0.0)? {
-                let (la, lb) = (&cm.robot_shapes()[a.0].link, &cm.robot_shapes()[b.0].link);
-                let what = || format!("{la} / {lb}");
-                report.max_capsule_self_overlap.max(-p.distance, t, what);
-                // Capsules are conservative: confirmed on the exact geometry when there is one.
-                let depth = match ctx.exact_collisions() {
-                    Some(exact) => exact_link_penetration(exact, &kin, la, lb)?,
-                    None => -p.distance,
-                };
-                report.max_self_penetration.max(depth, t, what);
+        }
+    }
+    touching
+}
+
+/// Penetration of the obstacles and the ground (at the contacts, and elsewhere) and the free
+/// links' clearance from the obstacles at `t`. A penetration too deep for parry's EPA to
+/// measure counts as a deep one (pairs not in closed form: mesh hulls, boxes).
+fn check_obstacles(
+    report: &mut ValidationReport,
+    ctx: &PlanningContext<'_>,
+    kin: &mcplan_model::Kinematics<'_>,
+    touching: &[BodyId],
+    t: f64,
+) {
+    let cm = &ctx.collisions;
+    let ground = ctx.ground();
+    for (s, o, p) in ctx.obstacle_distances(kin, |_| true, ctx.obstacles(), CHECKED_DISTANCE) {
+        let shape = &cm.robot_shapes()[s.0];
+        let distance = p.map_or(-UNMEASURED_DEPTH, |p| p.distance);
+        let what = || format!("{} / {}", shape.link, cm.obstacles()[o.0].name);
+        if touching.contains(&shape.body) {
+            report.max_contact_penetration.max(-distance, t, what);
+        } else {
+            report.max_penetration.max(-distance, t, what);
+            if o != ground {
+                report.min_clearance.min(distance, t, what);
             }
         }
     }
+}
+
+/// The overlap of the robot's own shapes at `t` (capsules), confirmed on the exact geometry
+/// (mesh hulls) when the robot has it.
+fn check_self_collisions(
+    report: &mut ValidationReport,
+    ctx: &PlanningContext<'_>,
+    kin: &mcplan_model::Kinematics<'_>,
+    t: f64,
+) -> Result<(), PlanError> {
+    let cm = &ctx.collisions;
+    for &(a, b) in ctx.self_pairs(SelfPairClass::NonAdjacent) {
+        let (sa, sb) = (ShapeRef::Robot(a), ShapeRef::Robot(b));
+        let (wa, wb) = (cm.world_from_shape(kin, sa), cm.world_from_shape(kin, sb));
+        let (ra, rb) = (
+            cm.robot_shapes()[a.0].bounding_radius(),
+            cm.robot_shapes()[b.0].bounding_radius(),
+        );
+        if (wa.translation.vector - wb.translation.vector).norm() > ra + rb {
+            continue;
+        }
+        if let Some(p) = proximity(cm, kin, sa, sb, 0.0)? {
+            let (la, lb) = (&cm.robot_shapes()[a.0].link, &cm.robot_shapes()[b.0].link);
+            let what = || format!("{la} / {lb}");
+            report.max_capsule_self_overlap.max(-p.distance, t, what);
+            // Capsules are conservative: confirmed on the exact geometry when there is one.
+            let depth = match ctx.exact_collisions() {
+                Some(exact) => exact_link_penetration(exact, kin, la, lb)?,
+                None => -p.distance,
+            };
+            report.max_self_penetration.max(depth, t, what);
+        }
+    }
+    Ok(())
+}
+
+impl ValidationReport {
+    /// Nothing measured yet: every extreme at its neutral value, no failure.
+    fn empty(samples: usize, rate_hz: f64) -> Self {
+        Self {
+            samples,
+            rate_hz,
+            joint_limit_violation: Extreme::new(0.0),
+            max_velocity: Extreme::new(0.0),
+            min_com_margin: Extreme::new(f64::INFINITY),
+            max_contact_slip: Extreme::new(0.0),
+            max_penetration: Extreme::new(0.0),
+            max_contact_penetration: Extreme::new(0.0),
+            max_self_penetration: Extreme::new(0.0),
+            max_capsule_self_overlap: Extreme::new(0.0),
+            max_contact_rolling: Extreme::new(0.0),
+            max_contact_sliding: Extreme::new(0.0),
+            max_contact_spin: Extreme::new(0.0),
+            max_off_surface: Extreme::new(0.0),
+            min_clearance: Extreme::new(f64::INFINITY),
+            passed: true,
+            failures: Vec::new(),
+        }
+    }
+}
+
+/// Each figure of `report` against its limit: `failures` lists the ones beyond, `passed` says
+/// whether there are none.
+pub fn judge(report: &mut ValidationReport, settings: &ValidationSettings) {
     let mut failures = Vec::new();
     let r = &report;
     let check = |failures: &mut Vec<String>, ok: bool, line: String| {
@@ -466,7 +567,6 @@ pub fn validate(
     );
     report.passed = failures.is_empty();
     report.failures = failures;
-    Ok(report)
 }
 
 fn no_overlap() -> Extreme {
@@ -500,4 +600,232 @@ fn sample_times(duration: f64, rate_hz: f64) -> Vec<f64> {
         times.push(duration);
     }
     times
+}
+
+#[cfg(test)]
+mod tests {
+    //! Each step of the validation alone, on COMAN standing at the start of the thesis scene.
+
+    use mcplan_model::configuration::{base_pose, set_base_pose};
+    use mcplan_model::{Data, forward_kinematics};
+    use mcplan_trajectory::{
+        BasePlacement, NamedConfiguration, SupportInterval, Trajectory, TrajectorySettings, WaypointKind, WaypointLabel,
+    };
+
+    use super::*;
+
+    fn robot_and_scene() -> (mcplan_robot::Robot, mcplan_scene::Scene) {
+        (
+            mcplan_robot::builtin("coman").unwrap(),
+            mcplan_scene::builtin("thesis_simulation").unwrap(),
+        )
+    }
+
+    /// The home posture with its base moved by `shift` (world, m).
+    fn home_shifted(robot: &mcplan_robot::Robot, shift: Vec3) -> DVector<f64> {
+        let mut q = robot.home.clone();
+        let mut pose = base_pose(&robot.model, &q);
+        pose.translation.vector += shift;
+        set_base_pose(&robot.model, &mut q, &pose);
+        q
+    }
+
+    /// The home posture held for a second, the left sole a support where it stands.
+    fn standing_motion(robot: &mcplan_robot::Robot) -> Motion {
+        let model = &robot.model;
+        let names: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
+        let joints: Vec<f64> = robot.home.as_slice()[model.base_nq()..].to_vec();
+        let mut trajectory = Trajectory::through(
+            names.clone(),
+            vec![joints.clone(), joints.clone()],
+            &TrajectorySettings::default(),
+        )
+        .unwrap();
+        trajectory.knots = vec![0.0, 1.0];
+        let pose = base_pose(model, &robot.home);
+        let base = BasePlacement {
+            position: pose.translation.vector.into(),
+            quaternion_xyzw: mcplan_model::math::quat_to_xyzw(&nalgebra::UnitQuaternion::from_rotation_matrix(
+                &pose.rotation,
+            )),
+        };
+        let mut data = Data::new(model);
+        let kin = forward_kinematics(model, &mut data, &robot.home).unwrap();
+        let foot = robot.contact_id("LFoot").unwrap();
+        let at = kin.world_from_frame(robot.contact(foot).frame).translation.vector;
+        let label = WaypointLabel {
+            kind: WaypointKind::KeyFrame,
+            state: 0,
+        };
+        Motion {
+            schema_version: Default::default(),
+            robot: robot.profile.name.clone(),
+            duration: 1.0,
+            initial_configuration: NamedConfiguration {
+                base,
+                joints: names.into_iter().zip(joints).collect(),
+            },
+            trajectory,
+            base: vec![base, base],
+            labels: vec![label, label],
+            contact_phases: vec![SupportInterval {
+                contact: "LFoot".into(),
+                surface: "ground".into(),
+                start: 0.0,
+                end: 1.0,
+                position: at.into(),
+            }],
+        }
+    }
+
+    #[test]
+    fn the_obstacle_scan_measures_a_sinking_robot_and_an_approaching_box() {
+        let (robot, scene) = robot_and_scene();
+        let ctx = PlanningContext::new(&robot, &scene).unwrap();
+        let mut data = Data::new(&robot.model);
+        let scan = |data: &mut Data, shift: Vec3| {
+            let q = home_shifted(&robot, shift);
+            let kin = forward_kinematics(&robot.model, data, &q).unwrap();
+            let mut report = ValidationReport::empty(1, 100.0);
+            check_obstacles(&mut report, &ctx, &kin, &[], 0.0);
+            report
+        };
+        let standing = scan(&mut data, Vec3::zeros());
+        // Sunk 4 mm into the ground, the deepest link goes 4 mm deeper: a pure vertical move.
+        let sunk = scan(&mut data, Vec3::new(0.0, 0.0, -0.004));
+        assert!(
+            (sunk.max_penetration.value - standing.max_penetration.value.max(0.0) - 0.004).abs() < 1e-9,
+            "{:?} then {:?}",
+            standing.max_penetration,
+            sunk.max_penetration
+        );
+        assert!(
+            sunk.max_penetration.what.ends_with("/ ground"),
+            "{:?}",
+            sunk.max_penetration
+        );
+        // Lifted clear of the ground, and 5 cm nearer the box: its clearance shrinks by 5 cm.
+        let (far, near) = (
+            scan(&mut data, Vec3::new(0.0, 0.0, 0.01)),
+            scan(&mut data, Vec3::new(0.05, 0.0, 0.01)),
+        );
+        assert_eq!(far.max_penetration.value, 0.0, "{:?}", far.max_penetration);
+        assert!(far.min_clearance.value < CHECKED_DISTANCE, "{:?}", far.min_clearance);
+        assert!(
+            (far.min_clearance.value - near.min_clearance.value - 0.05).abs() < 1e-9,
+            "{:?} then {:?}",
+            far.min_clearance,
+            near.min_clearance
+        );
+        // Links in contact are judged by the contact tolerance instead, and keep no clearance.
+        let kin = forward_kinematics(
+            &robot.model,
+            &mut data,
+            &home_shifted(&robot, Vec3::new(0.0, 0.0, -0.004)),
+        )
+        .unwrap();
+        let every_body: Vec<BodyId> = (0..robot.model.bodies.len()).map(BodyId).collect();
+        let mut touching = ValidationReport::empty(1, 100.0);
+        check_obstacles(&mut touching, &ctx, &kin, &every_body, 0.0);
+        assert_eq!(touching.max_penetration.value, 0.0);
+        assert_eq!(touching.max_contact_penetration.value, sunk.max_penetration.value);
+        assert_eq!(touching.min_clearance.value, f64::INFINITY);
+    }
+
+    #[test]
+    fn a_sole_that_moves_slips_by_its_move_and_the_support_polygon_moves_with_it() {
+        let (robot, scene) = robot_and_scene();
+        let ctx = PlanningContext::new(&robot, &scene).unwrap();
+        let motion = standing_motion(&robot);
+        let resolved = resolve(&ctx, &motion, &ValidationSettings::default()).unwrap();
+        let mut data = Data::new(&robot.model);
+        let supports = |data: &mut Data, shift: Vec3| {
+            let kin = forward_kinematics(&robot.model, data, &home_shifted(&robot, shift)).unwrap();
+            let mut report = ValidationReport::empty(1, 100.0);
+            let mut rolling = vec![None; 1];
+            check_supports(&mut report, &ctx, &motion, &resolved.phases, &kin, &mut rolling, 0.5);
+            report
+        };
+        let (held, moved) = (
+            supports(&mut data, Vec3::zeros()),
+            supports(&mut data, Vec3::new(0.01, 0.0, 0.0)),
+        );
+        assert!(held.max_contact_slip.value < 1e-12, "{:?}", held.max_contact_slip);
+        assert!(
+            (moved.max_contact_slip.value - 0.01).abs() < 1e-12,
+            "{:?}",
+            moved.max_contact_slip
+        );
+        assert_eq!(moved.max_contact_slip.what, "LFoot");
+        // A rigid move carries the CoM and the polygon together; standing on one sole at home,
+        // the CoM is between the feet, outside the left sole.
+        assert!((held.min_com_margin.value - moved.min_com_margin.value).abs() < 1e-12);
+        assert!(held.min_com_margin.value < 0.0, "{:?}", held.min_com_margin);
+        // Outside its phase a support is not judged.
+        let kin = forward_kinematics(
+            &robot.model,
+            &mut data,
+            &home_shifted(&robot, Vec3::new(0.01, 0.0, 0.0)),
+        )
+        .unwrap();
+        let mut report = ValidationReport::empty(1, 100.0);
+        check_supports(&mut report, &ctx, &motion, &resolved.phases, &kin, &mut [None], 1.5);
+        assert_eq!(report.max_contact_slip.value, 0.0);
+    }
+
+    #[test]
+    fn the_bodies_beside_a_support_may_touch_during_its_segment() {
+        let (robot, scene) = robot_and_scene();
+        let ctx = PlanningContext::new(&robot, &scene).unwrap();
+        let motion = standing_motion(&robot);
+        let resolved = resolve(&ctx, &motion, &ValidationSettings::default()).unwrap();
+        let touching = touching_bodies(&ctx, &motion, &resolved.phases, 0.5);
+        let model = &robot.model;
+        let foot = model
+            .frame(robot.contact(robot.contact_id("LFoot").unwrap()).frame)
+            .body;
+        assert!(touching.contains(&foot));
+        assert!(
+            touching.iter().all(|&b| tree_neighbours(model, foot, b)),
+            "{touching:?}"
+        );
+        assert!(touching.iter().any(|&b| b != foot), "its neighbours too");
+        let right = model
+            .frame(robot.contact(robot.contact_id("RFoot").unwrap()).frame)
+            .body;
+        assert!(!touching.contains(&right));
+    }
+
+    #[test]
+    fn each_figure_fails_just_beyond_its_limit_and_passes_at_it() {
+        let settings = ValidationSettings::default();
+        let at_limit = |over: f64| {
+            let mut r = ValidationReport::empty(1, 100.0);
+            r.min_com_margin = Extreme::new(0.01);
+            r.min_clearance = Extreme::new(0.01);
+            r.max_velocity = Extreme {
+                value: settings.max_velocity * (1.0 + over),
+                time: 2.0,
+                what: "LKneeSag".into(),
+            };
+            r.max_contact_slip = Extreme::new(settings.max_contact_slip + over);
+            r.max_penetration = Extreme::new(settings.penetration + over);
+            r.max_contact_penetration = Extreme::new(settings.contact_penetration + over);
+            r.max_self_penetration = Extreme::new(settings.penetration + over);
+            r.max_off_surface = Extreme::new(settings.off_surface + over);
+            judge(&mut r, &settings);
+            r
+        };
+        let ok = at_limit(0.0);
+        assert!(ok.passed && ok.failures.is_empty(), "{:?}", ok.failures);
+        let bad = at_limit(1e-6);
+        assert!(!bad.passed);
+        assert_eq!(bad.failures.len(), 6, "{:?}", bad.failures);
+        assert!(bad.failures[0].starts_with("joint LKneeSag at"), "{:?}", bad.failures);
+        let mut outside = ValidationReport::empty(1, 100.0);
+        outside.min_com_margin = Extreme::new(-1e-4);
+        judge(&mut outside, &settings);
+        assert_eq!(outside.failures.len(), 1, "{:?}", outside.failures);
+        assert!(outside.failures[0].contains("outside the support polygon"));
+    }
 }
