@@ -82,6 +82,12 @@ pub enum Command {
     /// Execute a plan folder's motion.json in the physics simulator with the thesis's
     /// controllers; writes simulation.json, simulation.svg, simulation_trajectory.csv and
     /// simulation_forces.csv and prints a summary.
+    /// One planning stage at a time, from the previous stage's artifact in a plan folder
+    /// (e.g. the motion from an edited keyframes.json).
+    Plan {
+        #[command(subcommand)]
+        stage: PlanCommand,
+    },
     Simulate {
         /// The plan folder (holds motion.json; its scene.toml, if any, is the scene).
         #[arg(long)]
@@ -188,6 +194,73 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// One planning stage, from the previous stage's artifact in a plan folder.
+#[derive(Debug, Subcommand)]
+pub enum PlanCommand {
+    /// Retarget a demonstration and optimise its key-frames: writes contact_sequence.json,
+    /// keyframes.json, scene.toml and timings.json into --out.
+    Keyframes {
+        /// A built-in robot (coman, coman29) or a profile path.
+        #[arg(long, default_value = "coman")]
+        robot: String,
+        /// A built-in scene or a scene TOML.
+        #[arg(long, default_value = "thesis_simulation")]
+        scene: String,
+        /// A contact sequence (TOML or JSON), or a recording with --mapping; default: the
+        /// shipped demonstration.
+        #[arg(long)]
+        demo: Option<PathBuf>,
+        /// Read --demo as a motion-capture recording with this mapping.
+        #[arg(long)]
+        mapping: Option<String>,
+        /// Planner settings (JSON; keys left out keep the defaults).
+        #[arg(long)]
+        plan_settings: Option<PathBuf>,
+        /// The plan folder to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Print the key-frames as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Transitions, motion and trajectory from a folder's keyframes.json: writes
+    /// transitions.json, motion.json, trajectory.csv, scene.toml and timings.json.
+    Motion {
+        #[command(flatten)]
+        stage: StageArgs,
+        /// Sampling rate of trajectory.csv (Hz).
+        #[arg(long, default_value_t = 100.0)]
+        rate: f64,
+    },
+    /// Validate a folder's motion.json: prints the checks, writes validation.json; exits 1
+    /// when a check fails.
+    Validate {
+        #[command(flatten)]
+        stage: StageArgs,
+    },
+}
+
+/// What `plan motion` and `plan validate` read and write.
+#[derive(Debug, clap::Args)]
+pub struct StageArgs {
+    /// The plan folder (holds the previous stage's artifact; its scene.toml, if any, is the
+    /// scene).
+    #[arg(long)]
+    pub plan: PathBuf,
+    /// Scene when the plan folder has no scene.toml (default: thesis_simulation).
+    #[arg(long)]
+    pub scene: Option<String>,
+    /// Planner settings (JSON; keys left out keep the defaults).
+    #[arg(long)]
+    pub plan_settings: Option<PathBuf>,
+    /// Where to write (default: the plan folder).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Subcommand)]

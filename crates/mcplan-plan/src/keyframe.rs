@@ -187,6 +187,9 @@ pub struct KeyFrames {
     /// The format version.
     #[serde(default)]
     pub schema_version: KeyFramesFormat,
+    /// The robot they are for (its profile's name; empty in files older than the field).
+    #[serde(default)]
+    pub robot: String,
     /// The settings used.
     pub settings: KeyFrameSettings,
     /// One per state.
@@ -269,6 +272,7 @@ pub fn plan_keyframes(
     Ok(Timed {
         value: KeyFrames {
             schema_version: KeyFramesFormat::CURRENT,
+            robot: ctx.robot.profile.name.clone(),
             settings: *settings,
             states,
         },

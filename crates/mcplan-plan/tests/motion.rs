@@ -250,6 +250,7 @@ fn bad_settings_and_mismatched_motions_are_errors() {
     let mut ws = mcplan_plan::Workspace::new(&robot.model);
     let keyframes = mcplan_plan::KeyFrames {
         schema_version: Default::default(),
+        robot: "coman".into(),
         settings: KeyFrameSettings::default(),
         states: Vec::new(),
     };

@@ -115,6 +115,7 @@ fn bad_values_are_named_and_refused_by_the_stages() {
     empty.states.clear();
     let no_keyframes = KeyFrames {
         schema_version: Default::default(),
+        robot: "coman".into(),
         settings: defaults.keyframes,
         states: Vec::new(),
     };

@@ -9,15 +9,17 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use mcplan_plan::{
-    ContactSequence, KeyFrameSettings, KeyFrameStatus, KeyFrames, Method, MotionPlan, MotionSettings, Plan,
-    PlanFailure, PlanSettings, PlanStats, PlanTimings, PlanningContext, Stage, StopRule, TransitionsFile,
-    ValidationReport, ValidationSettings, Workspace, plan_observed,
+    ContactSequence, KeyFrameSettings, KeyFrames, Method, MotionPlan, MotionSettings, Plan, PlanFailure, PlanSettings,
+    PlanStats, PlanTimings, PlanningContext, Stage, StopRule, ValidationReport, ValidationSettings, Workspace,
+    plan_observed,
 };
 use mcplan_scene::Scene;
 use mcplan_trajectory::TrajectorySettings;
 use serde::Serialize;
 
 use super::Partial;
+use super::folder::{Files, Timings};
+use super::tables::{Row, TableHeader, keyframe_rows, write_keyframes, write_validation};
 use crate::args::{MethodArg, StopArg};
 
 /// The shipped demonstration, compiled in so `mcplan climb` needs no files.
@@ -96,35 +98,6 @@ struct Input {
     sha256: String,
 }
 
-/// The format version of `timings.json`.
-type TimingsFormat = mcplan_model::math::FormatVersion<1, 0>;
-
-/// `timings.json`: every wall time of the run, and nothing else (the rest of the folder
-/// depends only on the inputs and settings).
-#[derive(Serialize)]
-struct Timings<'a> {
-    schema_version: TimingsFormat,
-    /// The whole run (ms).
-    total_ms: f64,
-    /// The planning stages.
-    plan: &'a PlanTimings,
-    /// The simulation (ms), if it ran.
-    simulation_ms: Option<f64>,
-    /// Simulated over wall time, if it ran.
-    real_time_factor: Option<f64>,
-}
-
-#[derive(Serialize)]
-struct Row {
-    state: usize,
-    contacts: Vec<String>,
-    status: KeyFrameStatus,
-    reason: Option<String>,
-    cost: f64,
-    projection_distances: Vec<(String, f64)>,
-    iterations: usize,
-}
-
 /// What `mcplan climb` was asked.
 pub struct Options<'a> {
     /// Robot name or profile path.
@@ -160,21 +133,26 @@ pub struct Options<'a> {
 }
 
 /// The demonstration to plan from, its display name and its provenance.
-struct Demonstration {
-    sequence: ContactSequence,
-    name: String,
+pub(crate) struct Demonstration {
+    pub(crate) sequence: ContactSequence,
+    pub(crate) name: String,
     input: Input,
     mapping: Option<Input>,
 }
 
 /// Reads the demonstration: a recording with its mapping, a contact sequence file, or the
 /// shipped one.
-fn demonstration(o: &Options, robot: &mcplan_robot::Robot, scene: &Scene) -> Result<Demonstration> {
+pub(crate) fn demonstration(
+    demo: Option<&Path>,
+    mapping: Option<&str>,
+    robot: &mcplan_robot::Robot,
+    scene: &Scene,
+) -> Result<Demonstration> {
     let named = |name: String, bytes: &[u8]| Input {
         sha256: crate::io::sha256(&[bytes]),
         name,
     };
-    Ok(match (o.demo, o.mapping) {
+    Ok(match (demo, mapping) {
         (Some(path), Some(mapping)) => {
             let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
             let mapping_input = Input {
@@ -221,7 +199,7 @@ pub fn run(o: &Options) -> Result<String> {
     let settings = plan_settings(o)?;
     let robot = crate::io::load_robot_sourced(o.robot)?;
     let scene = crate::io::load_scene_sourced(o.scene)?;
-    let demo = demonstration(o, &robot.value, &scene.value)?;
+    let demo = demonstration(o.demo, o.mapping, &robot.value, &scene.value)?;
     if !(o.rate.is_finite() && o.rate > 0.0) {
         bail!("--rate must be a positive number of Hz, not {}", o.rate);
     }
@@ -306,11 +284,9 @@ pub fn run(o: &Options) -> Result<String> {
         provenance,
     );
     let timings = Timings {
-        schema_version: TimingsFormat::CURRENT,
-        total_ms: run_start.elapsed().as_secs_f64() * 1e3,
-        plan: &plan.timings,
         simulation_ms: simulation.as_ref().map(|(_, ms)| *ms),
         real_time_factor: simulation.as_ref().map(|(r, _)| r.real_time_factor),
+        ..Timings::planned(run_start.elapsed().as_secs_f64() * 1e3, &plan.timings)
     };
     if let Some(dir) = out {
         write_plan(
@@ -358,13 +334,7 @@ fn failed<'h>(o: &Options, failure: Box<PlanFailure>, header: &dyn Fn(f64) -> Ta
     if failure.stage == Stage::KeyFrames
         && let (Some(dir), Some(sequence)) = (o.out, &failure.sequence)
     {
-        let timings = Timings {
-            schema_version: TimingsFormat::CURRENT,
-            total_ms: failure.timings.total_ms(),
-            plan: &failure.timings,
-            simulation_ms: None,
-            real_time_factor: None,
-        };
+        let timings = Timings::planned(failure.timings.total_ms(), &failure.timings);
         if let Err(e) = write_plan(dir, sequence, keyframes, &timings, None) {
             return e;
         }
@@ -490,42 +460,23 @@ fn write_plan(
     timings: &Timings,
     motion: Option<Written>,
 ) -> Result<()> {
-    // Serialise everything first, then write: a failure leaves no half-written folder behind.
-    let mut files = vec![
-        ("contact_sequence.json", serde_json::to_string_pretty(sequence)? + "\n"),
-        ("keyframes.json", serde_json::to_string_pretty(keyframes)? + "\n"),
-        ("timings.json", serde_json::to_string_pretty(timings)? + "\n"),
-    ];
+    let mut files = Files::default();
+    files.keyframes(sequence, keyframes)?.json("timings.json", timings)?;
     if let Some(w) = motion {
-        let mut csv = Vec::new();
-        w.plan.motion.trajectory.write_csv(w.rate, &mut csv)?;
-        let transitions = TransitionsFile {
-            schema_version: Default::default(),
-            transitions: w.plan.transitions.clone(),
-        };
-        files.push(("transitions.json", serde_json::to_string_pretty(&transitions)? + "\n"));
-        files.push(("motion.json", serde_json::to_string_pretty(&w.plan.motion)? + "\n"));
-        files.push(("trajectory.csv", String::from_utf8(csv)?));
-        // The scene the plan is for, so `mcplan simulate --plan DIR` runs it there.
-        files.push(("scene.toml", toml::to_string(w.scene)?));
+        files.motion(w.plan, w.rate, w.scene)?;
         if let Some(r) = w.simulation {
-            files.push(("simulation.json", r.to_json()));
-            files.push(("simulation.svg", mcplan_sim::plot_svg(r)?));
+            files.text("simulation.json", r.to_json());
+            files.text("simulation.svg", mcplan_sim::plot_svg(r)?);
             let mut csv = Vec::new();
             r.write_configurations_csv(w.model, &mut csv)?;
-            files.push(("simulation_trajectory.csv", String::from_utf8(csv)?));
+            files.text("simulation_trajectory.csv", String::from_utf8(csv)?);
             let mut forces = Vec::new();
             r.write_contact_forces_csv(&mut forces)?;
-            files.push(("simulation_forces.csv", String::from_utf8(forces)?));
+            files.text("simulation_forces.csv", String::from_utf8(forces)?);
         }
-        files.push(("summary.json", serde_json::to_string_pretty(w.summary)? + "\n"));
+        files.json("summary.json", w.summary)?;
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    for (name, text) in files {
-        let path = dir.join(name);
-        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
-    }
-    Ok(())
+    files.write(dir)
 }
 
 fn summarise<'a>(
@@ -564,77 +515,6 @@ fn summarise<'a>(
     }
 }
 
-fn keyframe_rows(k: &KeyFrames) -> Vec<Row> {
-    k.states
-        .iter()
-        .map(|s| Row {
-            state: s.index,
-            contacts: s.contacts.iter().map(|c| c.name.clone()).collect(),
-            status: s.status,
-            reason: s.reason.clone(),
-            cost: s.cost_history.last().copied().unwrap_or(0.0),
-            projection_distances: s
-                .contacts
-                .iter()
-                .map(|c| (c.name.clone(), c.projection_distance))
-                .collect(),
-            iterations: s.iterations,
-        })
-        .collect()
-}
-
-/// The first line of the table.
-struct TableHeader<'a> {
-    robot: &'a str,
-    scene: &'a str,
-    demonstration: &'a str,
-    method: Method,
-    /// The key-frame stage's time (ms).
-    keyframes_ms: f64,
-}
-
-/// The header line and one row per key-frame (with the reason a skipped one was skipped).
-/// `times_ms` is each state's time, when known.
-fn write_keyframes(t: &mut String, h: &TableHeader, rows: &[Row], times_ms: &[f64]) {
-    let stable = rows.iter().filter(|r| r.status == KeyFrameStatus::Stable).count();
-    let _ = writeln!(
-        t,
-        "{} on {} from {} ({:?}): {} of {} key-frames stable in {:.1} ms",
-        h.robot,
-        h.scene,
-        h.demonstration,
-        h.method,
-        stable,
-        rows.len(),
-        h.keyframes_ms
-    );
-    let _ = writeln!(
-        t,
-        "{:>5}  {:<8} {:>8} {:>5} {:>8}  contacts (d, m)",
-        "state", "status", "Ls", "iter", "ms"
-    );
-    for (k, r) in rows.iter().enumerate() {
-        let d: Vec<String> = r
-            .projection_distances
-            .iter()
-            .map(|(n, d)| format!("{n} {d:.3}"))
-            .collect();
-        let _ = writeln!(
-            t,
-            "{:>5}  {:<8} {:>8.4} {:>5} {:>8.2}  {}",
-            r.state,
-            format!("{:?}", r.status).to_lowercase(),
-            r.cost,
-            r.iterations,
-            times_ms.get(k).copied().unwrap_or(f64::NAN),
-            d.join(", ")
-        );
-        if let Some(reason) = &r.reason {
-            let _ = writeln!(t, "{:>5}  skipped: {reason}", "");
-        }
-    }
-}
-
 fn table(
     s: &Summary,
     st: &PlanTimings,
@@ -657,89 +537,7 @@ fn table(
         st.motion_ms,
         st.validation_ms
     );
-    let v = &s.validation;
-    let _ = writeln!(
-        t,
-        "validation at {} Hz ({} samples): {}",
-        v.rate_hz,
-        v.samples,
-        if v.passed { "passed" } else { "FAILED" }
-    );
-    let rows = [
-        (
-            "joint-limit violation",
-            v.joint_limit_violation.value,
-            "rad",
-            &v.joint_limit_violation,
-        ),
-        ("peak joint speed", v.max_velocity.value, "rad/s", &v.max_velocity),
-        ("min CoM margin", v.min_com_margin.value, "m", &v.min_com_margin),
-        ("max contact slip", v.max_contact_slip.value, "m", &v.max_contact_slip),
-        (
-            "max penetration (free links)",
-            v.max_penetration.value.max(0.0),
-            "m",
-            &v.max_penetration,
-        ),
-        (
-            "max penetration (at contacts)",
-            v.max_contact_penetration.value.max(0.0),
-            "m",
-            &v.max_contact_penetration,
-        ),
-        (
-            "max self-penetration",
-            v.max_self_penetration.value.max(0.0),
-            "m",
-            &v.max_self_penetration,
-        ),
-        (
-            "contact rolling (info)",
-            v.max_contact_rolling.value,
-            "m",
-            &v.max_contact_rolling,
-        ),
-        (
-            "contact sliding (spheres)",
-            v.max_contact_sliding.value,
-            "m",
-            &v.max_contact_sliding,
-        ),
-        (
-            "contact spin (info)",
-            v.max_contact_spin.value,
-            "rad",
-            &v.max_contact_spin,
-        ),
-        (
-            "contact off its surface",
-            v.max_off_surface.value,
-            "m",
-            &v.max_off_surface,
-        ),
-        (
-            "capsule self-overlap (info)",
-            v.max_capsule_self_overlap.value.max(0.0),
-            "m",
-            &v.max_capsule_self_overlap,
-        ),
-        (
-            "min clearance (free links)",
-            v.min_clearance.value,
-            "m",
-            &v.min_clearance,
-        ),
-    ];
-    for (name, value, unit, e) in rows {
-        let _ = writeln!(
-            t,
-            "  {name:<30} {value:>10.4} {unit:<5} at {:>7.2} s  {}",
-            e.time, e.what
-        );
-    }
-    for f in &v.failures {
-        let _ = writeln!(t, "  failed: {f}");
-    }
+    write_validation(&mut t, &s.validation);
     if let Some(sim) = &s.simulation {
         let _ = writeln!(
             t,

@@ -2,16 +2,19 @@
 
 mod climb;
 mod detect;
+mod folder;
 mod ik;
 mod kinematics;
+mod plan;
 mod robot;
 mod simulate;
 mod sweep;
+mod tables;
 
 use anyhow::Result;
 use std::fmt;
 
-use crate::args::{Cli, Command, RobotCommand};
+use crate::args::{Cli, Command, PlanCommand, RobotCommand};
 
 /// A command that failed after it had something to show: `output` goes to stdout before the
 /// one-line error on stderr (the key-frame table of a climb whose motion cannot be planned:
@@ -39,6 +42,7 @@ pub fn run(cli: &Cli) -> Result<String> {
             command: RobotCommand::Info { robot, json },
         } => robot::info(robot, *json),
         Command::Kinematics { robot, config, frames } => kinematics::run(robot, config, frames),
+        Command::Plan { stage } => plan_stage(stage),
         Command::Ik { problem, trace } => ik::run(problem, *trace),
         Command::Sweep {
             robot,
@@ -122,5 +126,40 @@ pub fn run(cli: &Cli) -> Result<String> {
             out: out.as_deref(),
             json: *json,
         }),
+    }
+}
+
+fn plan_stage(stage: &PlanCommand) -> Result<String> {
+    match stage {
+        PlanCommand::Keyframes {
+            robot,
+            scene,
+            demo,
+            mapping,
+            plan_settings,
+            out,
+            json,
+        } => plan::keyframes(&plan::KeyFramesOptions {
+            robot,
+            scene,
+            demo: demo.as_deref(),
+            mapping: mapping.as_deref(),
+            plan_settings: plan_settings.as_deref(),
+            out,
+            json: *json,
+        }),
+        PlanCommand::Motion { stage, rate } => plan::motion(&stage_options(stage, *rate)),
+        PlanCommand::Validate { stage } => plan::validation(&stage_options(stage, 100.0)),
+    }
+}
+
+fn stage_options(a: &crate::args::StageArgs, rate: f64) -> plan::StageOptions<'_> {
+    plan::StageOptions {
+        plan: &a.plan,
+        scene: a.scene.as_deref(),
+        plan_settings: a.plan_settings.as_deref(),
+        out: a.out.as_deref(),
+        rate,
+        json: a.json,
     }
 }

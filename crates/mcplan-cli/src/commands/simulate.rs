@@ -11,12 +11,10 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use mcplan_scene::Scene;
 use mcplan_sim::{EngineKind, SimulationSettings, plot_svg, simulate};
 use mcplan_trajectory::Motion;
 
-/// The scene used when neither the plan folder nor `--scene` gives one.
-pub const DEFAULT_SCENE: &str = "thesis_simulation";
+use super::folder::{plan_scene, read_artifact};
 
 /// What `mcplan simulate` was asked.
 pub struct Options<'a> {
@@ -39,35 +37,12 @@ pub fn run(o: &Options) -> Result<String> {
         None if o.engine == "mujoco" => bail!("engine \"mujoco\" needs a build with the `mujoco` feature"),
         None => bail!("unknown engine {:?} (available: rapier, mujoco)", o.engine),
     };
-    if !o.plan.exists() {
-        bail!("plan folder {} does not exist", o.plan.display());
-    }
-    if !o.plan.is_dir() {
-        bail!("plan folder {} is not a directory", o.plan.display());
-    }
     let motion_path = o.plan.join("motion.json");
-    if !motion_path.is_file() {
-        bail!("plan folder {} has no motion.json", o.plan.display());
-    }
-    let text = crate::io::read_text(&motion_path)?;
+    let text = read_artifact(o.plan, "motion.json")?;
     let motion =
         Motion::from_json(&text).with_context(|| format!("{} is not a valid motion", motion_path.display()))?;
     let robot = crate::io::load_robot(&motion.robot).with_context(|| format!("robot of {}", motion_path.display()))?;
-
-    let own_scene = o.plan.join("scene.toml");
-    let (scene, scene_source) = if own_scene.is_file() {
-        let text = crate::io::read_text(&own_scene)?;
-        let scene = Scene::from_toml(&text).with_context(|| format!("{}", own_scene.display()))?;
-        let note = if o.scene.is_some() {
-            " (--scene ignored: the plan folder has its own)"
-        } else {
-            ""
-        };
-        (scene, format!("{}{note}", own_scene.display()))
-    } else {
-        let spec = o.scene.unwrap_or(DEFAULT_SCENE);
-        (crate::io::load_scene(spec)?, spec.to_string())
-    };
+    let (scene, scene_source) = plan_scene(o.plan, o.scene)?;
 
     let base: SimulationSettings = match o.settings {
         Some(path) => crate::io::read_json(path, "settings")?,
