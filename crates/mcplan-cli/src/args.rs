@@ -292,3 +292,64 @@ pub enum StopArg {
     /// The objective changes by less than 1e-6 between iterations.
     DeltaObjective,
 }
+
+/// The flags that take a comma-separated list of numbers.
+const NUMBER_LISTS: [&str; 4] = ["--heights", "--box-offsets", "--frictions", "--start-offsets"];
+
+/// The arguments with a number list that starts with a minus sign joined to its flag
+/// (`--box-offsets -0.03,0.03` becomes `--box-offsets=-0.03,0.03`), so that every list flag
+/// takes negative values as written: the parser would read `-0.03,0.03` as short flags.
+pub fn negative_lists_joined(args: impl IntoIterator<Item = std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+    let mut out: Vec<std::ffi::OsString> = Vec::new();
+    for arg in args {
+        let negative_list = arg
+            .to_str()
+            .is_some_and(|a| a.starts_with('-') && a.split(',').all(|v| !v.is_empty() && v.parse::<f64>().is_ok()));
+        match out.last_mut() {
+            Some(flag) if negative_list && flag.to_str().is_some_and(|f| NUMBER_LISTS.contains(&f)) => {
+                flag.push("=");
+                flag.push(&arg);
+            }
+            _ => out.push(arg),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::negative_lists_joined;
+
+    fn joined(args: &[&str]) -> Vec<String> {
+        negative_lists_joined(args.iter().map(|a| a.into()))
+            .into_iter()
+            .map(|a| a.into_string().unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn a_negative_number_list_joins_its_flag_and_nothing_else_moves() {
+        assert_eq!(
+            joined(&["mcplan", "sweep", "--box-offsets", "-0.03,0.03", "--heights", "-1e-2"]),
+            ["mcplan", "sweep", "--box-offsets=-0.03,0.03", "--heights=-1e-2"]
+        );
+        let kept = [
+            "mcplan",
+            "sweep",
+            "--frictions",
+            "--start-offsets",
+            "0.05",
+            "--out",
+            "-x",
+        ];
+        assert_eq!(joined(&kept), kept);
+        assert_eq!(
+            joined(&["mcplan", "ik", "--problem", "-1"]),
+            ["mcplan", "ik", "--problem", "-1"]
+        );
+        assert_eq!(
+            joined(&["mcplan", "sweep", "--heights", "-0.1,x"]),
+            ["mcplan", "sweep", "--heights", "-0.1,x"]
+        );
+    }
+}

@@ -14,7 +14,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
-    let args = match args::Cli::try_parse() {
+    let args = match args::Cli::try_parse_from(args::negative_lists_joined(std::env::args_os())) {
         Ok(a) => a,
         Err(e) => {
             // Help and version go to stdout with success; usage errors keep clap's format.
