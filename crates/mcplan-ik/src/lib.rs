@@ -14,9 +14,13 @@ mod kernels;
 mod nullspace;
 mod problem;
 mod result;
+mod rows;
 mod solver;
 pub mod spec;
+mod stopping;
 mod task;
+mod trust_region;
+mod validate;
 
 pub use constraint::{Clearance, ComPolygon, IkConstraints};
 pub use error::IkError;

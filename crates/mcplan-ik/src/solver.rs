@@ -10,32 +10,42 @@
 //! level's equality `J_h Δv = J_h Δv₁` is consistent by construction (its right side is in the
 //! range of `J_h`), so it keeps the hard level's progress whatever the rank.
 
-use mcplan_geometry::{CollisionModel, distance_gradient_into, proximity};
+use std::ops::ControlFlow;
+
+use mcplan_geometry::CollisionModel;
 use mcplan_model::configuration::{integrate_into, lower_limits, set_base_pose, upper_limits};
-use mcplan_model::math::{Vec3, log3};
-use mcplan_model::{BodyId, Data, Kinematics, Model, forward_kinematics};
+use mcplan_model::{Data, Model, forward_kinematics};
 use mcplan_qp::{ActiveSet, FallbackSolver, QpBackend, QpProblem, QpSolution, QpSolver, QpStatus};
-use nalgebra::{DMatrix, DVector, Matrix3xX, Matrix6xX};
+use nalgebra::{DMatrix, DVector};
 
 use crate::bounded::BoundedLeastSquares;
 use crate::nullspace::NullSpace;
-use crate::{
-    IkError, IkProblem, IkResult, IkSettings, IkStatus, IterationRecord, Priority, Task, TaskKind, TaskResidual,
+use crate::rows::{
+    Rows, Scratch, absorb_rounding_high, absorb_rounding_low, assemble_constraint_rows, assemble_tasks,
+    linear_model_decrease, rows_met, sized_qp, write_step_bounds,
 };
+use crate::stopping::{Progress, SoftProgress, verdict};
+use crate::trust_region::{HardStepBound, SoftTrustRegion};
+use crate::validate::validate;
+use crate::{IkError, IkProblem, IkResult, IkSettings, IkStatus, IterationRecord, Priority, TaskResidual};
 
-/// Stacked task rows `J` (m × nv) and residuals `e` (m), each row scaled by √weight.
-#[derive(Clone, Debug)]
-struct Rows {
-    j: DMatrix<f64>,
-    e: DVector<f64>,
+/// What the rows say about the current configuration (the first step of an iteration).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Evaluation {
+    /// Every hard task within tolerance.
+    hard_met: bool,
+    /// ‖e_hard‖.
+    hard_error: f64,
+    /// ‖e_soft‖² (weighted).
+    soft_cost: f64,
+    /// Some inequality row (CoM polygon, clearance) is live.
+    rows_live: bool,
 }
 
-impl Rows {
-    fn new(m: usize, nv: usize) -> Self {
-        Self {
-            j: DMatrix::zeros(m, nv),
-            e: DVector::zeros(m),
-        }
+impl Evaluation {
+    /// The exact-penalty merit `‖e_soft‖² + W‖e_hard‖` that judges the soft step.
+    fn merit(&self, hard_penalty: f64) -> f64 {
+        self.soft_cost + hard_penalty * self.hard_error
     }
 }
 
@@ -48,15 +58,13 @@ pub struct IkSolver {
     pub settings: IkSettings,
     qp: FallbackSolver,
     data: Data,
-    jac6: Matrix6xX<f64>,
-    jac3: Matrix3xX<f64>,
+    scratch: Scratch,
     hard: Rows,
     soft: Rows,
     hard_qp: QpProblem,
     sol: QpSolution,
     warm_hard: ActiveSet,
     warm_soft: ActiveSet,
-    grad_row: Vec<f64>,
     step: DVector<f64>,
     q_next: DVector<f64>,
     hard_step: DVector<f64>,
@@ -76,15 +84,13 @@ impl IkSolver {
             settings: IkSettings::default(),
             qp: FallbackSolver::new(QpBackend::ActiveSet),
             data: Data::new(model),
-            jac6: Matrix6xX::zeros(nv),
-            jac3: Matrix3xX::zeros(nv),
+            scratch: Scratch::new(nv),
             hard: Rows::new(0, nv),
             soft: Rows::new(0, nv),
             hard_qp: sized_qp(nv, 0),
             sol: QpSolution::default(),
             warm_hard: ActiveSet::default(),
             warm_soft: ActiveSet::default(),
-            grad_row: vec![0.0; nv],
             step: DVector::zeros(nv),
             q_next: DVector::zeros(model.nq()),
             hard_step: DVector::zeros(nv),
@@ -161,7 +167,8 @@ impl IkSolver {
         Ok(result)
     }
 
-    /// One solve of `problem` as given (validated by the caller).
+    /// One solve of `problem` as given (validated by the caller): from the seed, iterate
+    /// evaluate → stopping test → hard step → soft step → integrate.
     fn solve_once(
         &mut self,
         model: &Model,
@@ -171,192 +178,71 @@ impl IkSolver {
     ) -> Result<IkResult, IkError> {
         self.prepare(model, problem);
         let tol = problem.tolerance;
-
-        let mut q = seed.clone();
-        if model.is_floating() {
-            // Normalise the base quaternion once; every later q comes from integrate.
-            let pose = mcplan_model::configuration::base_pose(model, &q);
-            set_base_pose(model, &mut q, &pose);
-        }
-        if problem.constraints.joint_limits {
-            let bq = model.base_nq();
-            for k in bq..model.nq() {
-                q[k] = q[k].clamp(self.lower[k], self.upper[k]);
-            }
-        }
-
+        let settings = self.settings;
+        let mut q = self.start_configuration(model, problem, seed);
         let has_hard = !self.hard.e.is_empty();
         let has_soft = !self.soft.e.is_empty();
         let mut residuals = vec![TaskResidual::default(); problem.tasks.len()];
-        let mut status = IkStatus::Closest;
+        let mut soft_region = SoftTrustRegion::new(settings.soft_damping_initial, settings.soft_damping_floor);
+        let mut hard_bound = HardStepBound::new(problem.constraints.max_step, settings.step_tolerance);
+        let mut soft_progress = SoftProgress::default();
         let mut last_step = f64::INFINITY;
-        // Levenberg–Marquardt damping μ of the soft part of the step, ½μ‖Δv₂ − Δv₁‖², adapted
-        // from the ratio of actual to predicted decrease of the exact-penalty merit
-        // ‖e_soft‖² + W‖e_hard‖ (a trust region in LM form, which keeps the soft QP free of
-        // extra constraints). Gauss–Newton on the soft level ignores the curvature of the hard
-        // constraints, so undamped it circles the lexicographic optimum at ±max_step, trading
-        // hard drift for soft progress that the next hard step takes back.
-        let mut mu = self.settings.soft_damping_initial;
-        let mut pending: Option<(f64, f64, f64)> = None; // merit before, predicted decrease, soft step
-        let mut prev_soft2 = f64::INFINITY;
-        // Step bound of the hard level: halved when an iteration failed to reduce the hard
-        // error, regrown when it halved it. With constraint rows that switch on near contact
-        // (clearance), a full step can jump in and out of the obstacle forever otherwise.
-        let mut hard_radius = problem.constraints.max_step;
-        let mut prev_hard = f64::INFINITY;
         let mut iterations = 0;
         let mut trace = Vec::new();
-        loop {
-            let kin = forward_kinematics(model, &mut self.data, &q)?;
-            let hard_met = assemble_tasks(
-                &kin,
-                &q,
-                problem,
-                &mut self.hard,
-                &mut self.soft,
-                &mut self.jac6,
-                &mut self.jac3,
-                &mut residuals,
-            );
-            let penalty = self.settings.hard_penalty;
-            let merit = self.soft.e.norm_squared() + penalty * self.hard.e.norm();
-            let hard_now = self.hard.e.norm();
-            if last_step.is_finite() && hard_now > tol {
-                if hard_now >= prev_hard {
-                    hard_radius = (0.5 * last_step).max(self.settings.step_tolerance);
-                } else if hard_now < 0.5 * prev_hard {
-                    hard_radius = (2.0 * hard_radius).min(problem.constraints.max_step);
-                }
-            }
-            prev_hard = hard_now;
-            if !merit.is_finite() {
-                return Err(IkError::NonFinite(
-                    "a task residual (a target too far from the robot for double precision?)".into(),
-                ));
-            }
-            let inequalities = assemble_constraints(
+        let status = loop {
+            let eval = self.evaluate(model, collisions, problem, &q, &mut residuals)?;
+            hard_bound.update(eval.hard_error, last_step, tol);
+            write_step_bounds(
                 model,
-                collisions,
                 problem,
-                &kin,
                 &q,
-                hard_radius,
+                hard_bound.radius,
                 &self.lower,
                 &self.upper,
                 &mut self.hard_qp,
-                &mut self.jac3,
-                &mut self.grad_row,
-            )?;
+            );
             // The rows are in step form, l ≤ C Δv ≤ u: the current point meets them when
             // l ≤ 0 ≤ u. Convergence needs this too (a seed can start outside its CoM polygon).
-            let rows = &self.hard_qp;
-            let ctol = self.settings.constraint_tolerance.max(tol);
-            let constraints_met = (0..rows.l.len()).all(|i| rows.l[i] <= ctol && rows.u[i] >= -ctol);
-            let soft2 = self.soft.e.norm_squared();
-            // The soft level has settled when an iteration changed its cost by a negligible
-            // fraction (its Gauss–Newton steps circle the optimum rather than stop dead).
-            let soft_settled = (prev_soft2 - soft2).abs() <= self.settings.soft_tolerance * soft2 || soft2 <= tol * tol;
-            prev_soft2 = soft2;
-            if let Some((before, predicted, _soft_step)) = pending.take() {
-                let rho = (before - merit) / predicted.max(f64::MIN_POSITIVE);
-                if rho < 0.25 {
-                    mu *= 4.0;
-                } else if rho > 0.9 {
-                    mu = (mu / 10.0).max(self.settings.soft_damping_floor);
-                } else if rho > 0.75 {
-                    mu = (mu / 3.0).max(self.settings.soft_damping_floor);
-                }
-            }
-            if self.settings.record_trace {
+            let constraints_met = rows_met(&self.hard_qp, settings.constraint_tolerance.max(tol));
+            let soft_settled = soft_progress.settled(eval.soft_cost, settings.soft_tolerance, tol);
+            let merit = eval.merit(settings.hard_penalty);
+            soft_region.judge(merit);
+            if settings.record_trace {
                 trace.push(IterationRecord {
-                    hard_error: self.hard.e.norm(),
-                    soft_error: soft2.sqrt(),
-                    soft_damping: mu,
+                    hard_error: eval.hard_error,
+                    soft_error: eval.soft_cost.sqrt(),
+                    soft_damping: soft_region.mu,
                     step: 0.0,
                 });
             }
-            let done = hard_met && constraints_met;
-            if done && (!has_soft || soft_settled || last_step <= self.settings.step_tolerance) {
-                status = IkStatus::Converged;
-                break;
+            let progress = Progress {
+                hard_met: eval.hard_met,
+                constraints_met,
+                has_soft,
+                soft_settled,
+                last_step,
+                iterations,
+            };
+            if let Some(status) = verdict(&progress, problem.max_iterations, settings.step_tolerance) {
+                break status;
             }
-            if iterations == problem.max_iterations || last_step <= self.settings.step_tolerance {
-                // Out of iterations, or stalled short of the hard targets: the closest found;
-                // stalled outside the constraints: they cannot be met from here.
-                status = if done {
-                    IkStatus::Converged
-                } else if !constraints_met {
-                    IkStatus::Infeasible
-                } else {
-                    IkStatus::Closest
-                };
-                break;
+            if let ControlFlow::Break(status) = self.hard_step(has_hard, eval.rows_live)? {
+                break status;
             }
-
-            // Hard level: damped least squares within the constraints.
-            if has_hard {
-                let lambda = self.settings.damping + self.settings.damping_per_error * self.hard.e.norm_squared();
-                match self.solve_hard(lambda)? {
-                    QpStatus::Optimal => {}
-                    QpStatus::Infeasible if inequalities => {
-                        status = IkStatus::Infeasible;
-                        break;
-                    }
-                    _ => break,
-                }
-            } else {
-                self.hard_step.fill(0.0);
-            }
-            self.step.copy_from(&self.hard_step);
-
-            // Soft level, in the null space of the hard Jacobian so the hard progress is kept.
             if has_soft {
-                match self.solve_soft(has_hard, mu)? {
-                    QpStatus::Optimal => {}
-                    QpStatus::Infeasible if !has_hard && inequalities => {
-                        status = IkStatus::Infeasible;
-                        break;
-                    }
-                    // A failed soft level keeps the hard step (or stops when there is none).
-                    _ if has_hard => {}
-                    _ => break,
+                if let ControlFlow::Break(status) = self.soft_step(has_hard, eval.rows_live, soft_region.mu)? {
+                    break status;
                 }
+                soft_region.expect(merit, self.predicted_decrease());
             }
-
-            if has_soft {
-                let soft_step = self
-                    .step
-                    .iter()
-                    .zip(self.hard_step.iter())
-                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                let (soft_drop, _) = linear_model_decrease(&self.soft, &self.step);
-                let (_, hard_after) = linear_model_decrease(&self.hard, &self.step);
-                let predicted = soft_drop + penalty * (self.hard.e.norm() - hard_after.sqrt());
-                pending = Some((merit, predicted, soft_step));
-            }
-            integrate_into(model, &q, &self.step, &mut self.q_next);
-            if problem.constraints.joint_limits {
-                // The bounds keep the step inside the limits; this only removes rounding.
-                for k in model.base_nq()..model.nq() {
-                    self.q_next[k] = self.q_next[k].clamp(self.lower[k], self.upper[k]);
-                }
-            }
-            std::mem::swap(&mut q, &mut self.q_next);
-            if !self.step.iter().all(|v| v.is_finite()) {
-                return Err(IkError::NonFinite("the IK step (numerical breakdown)".into()));
-            }
-            last_step = self.step.amax();
+            last_step = self.integrate(model, problem, &mut q)?;
             if let Some(r) = trace.last_mut() {
                 r.step = last_step;
             }
             iterations += 1;
-        }
+        };
         for (r, t) in residuals.iter_mut().zip(&problem.tasks) {
-            if !t.is_hard() {
-                r.met = None;
-            } else {
-                r.met = Some(r.max() <= tol);
-            }
+            r.met = t.is_hard().then(|| r.max() <= tol);
         }
         Ok(IkResult {
             status,
@@ -366,6 +252,114 @@ impl IkSolver {
             trace,
             demoted: Vec::new(),
         })
+    }
+
+    /// The seed with its base quaternion normalised (every later q comes from integrate, which
+    /// keeps it unit) and, with joint limits on, its joints clamped into them.
+    fn start_configuration(&self, model: &Model, problem: &IkProblem, seed: &DVector<f64>) -> DVector<f64> {
+        let mut q = seed.clone();
+        if model.is_floating() {
+            let pose = mcplan_model::configuration::base_pose(model, &q);
+            set_base_pose(model, &mut q, &pose);
+        }
+        if problem.constraints.joint_limits {
+            let bq = model.base_nq();
+            for k in bq..model.nq() {
+                q[k] = q[k].clamp(self.lower[k], self.upper[k]);
+            }
+        }
+        q
+    }
+
+    /// Forward kinematics at `q`, every task's rows and residual, and the hard QP's inequality
+    /// rows. Errs on a non-finite residual.
+    fn evaluate(
+        &mut self,
+        model: &Model,
+        collisions: Option<&CollisionModel>,
+        problem: &IkProblem,
+        q: &DVector<f64>,
+        residuals: &mut [TaskResidual],
+    ) -> Result<Evaluation, IkError> {
+        let kin = forward_kinematics(model, &mut self.data, q)?;
+        let hard_met = assemble_tasks(
+            &kin,
+            q,
+            problem,
+            &mut self.hard,
+            &mut self.soft,
+            &mut self.scratch,
+            residuals,
+        );
+        let hard_error = self.hard.e.norm();
+        let soft_cost = self.soft.e.norm_squared();
+        if !(soft_cost + self.settings.hard_penalty * hard_error).is_finite() {
+            return Err(IkError::NonFinite(
+                "a task residual (a target too far from the robot for double precision?)".into(),
+            ));
+        }
+        let rows_live = assemble_constraint_rows(collisions, problem, &kin, &mut self.hard_qp, &mut self.scratch)?;
+        Ok(Evaluation {
+            hard_met,
+            hard_error,
+            soft_cost,
+            rows_live,
+        })
+    }
+
+    /// The hard level into `hard_step` and `step`: damped least squares within the bounds and
+    /// rows, `λ = damping + damping_per_error · ‖e_hard‖²` (zero without hard tasks). Breaks with
+    /// the status to end on when it has no solution.
+    fn hard_step(&mut self, has_hard: bool, rows_live: bool) -> Result<ControlFlow<IkStatus>, IkError> {
+        if has_hard {
+            let lambda = self.settings.damping + self.settings.damping_per_error * self.hard.e.norm_squared();
+            match self.solve_hard(lambda)? {
+                QpStatus::Optimal => {}
+                QpStatus::Infeasible if rows_live => return Ok(ControlFlow::Break(IkStatus::Infeasible)),
+                _ => return Ok(ControlFlow::Break(IkStatus::Closest)),
+            }
+        } else {
+            self.hard_step.fill(0.0);
+        }
+        self.step.copy_from(&self.hard_step);
+        Ok(ControlFlow::Continue(()))
+    }
+
+    /// The soft level into `step`, in the null space of the hard Jacobian so the hard progress
+    /// is kept, damped by the trust region's `mu`. A failed soft level keeps the hard step (or
+    /// breaks when there is none).
+    fn soft_step(&mut self, has_hard: bool, rows_live: bool, mu: f64) -> Result<ControlFlow<IkStatus>, IkError> {
+        match self.solve_soft(has_hard, mu)? {
+            QpStatus::Optimal => {}
+            QpStatus::Infeasible if !has_hard && rows_live => return Ok(ControlFlow::Break(IkStatus::Infeasible)),
+            _ if has_hard => {}
+            _ => return Ok(ControlFlow::Break(IkStatus::Closest)),
+        }
+        Ok(ControlFlow::Continue(()))
+    }
+
+    /// The decrease of the merit `‖e_soft‖² + W‖e_hard‖` that the linearised tasks predict for
+    /// `step` (the trust region compares it with the actual one).
+    fn predicted_decrease(&self) -> f64 {
+        let (soft_drop, _) = linear_model_decrease(&self.soft, &self.step);
+        let (_, hard_after) = linear_model_decrease(&self.hard, &self.step);
+        soft_drop + self.settings.hard_penalty * (self.hard.e.norm() - hard_after.sqrt())
+    }
+
+    /// `q ← q ⊕ step`, kept inside the joint limits; returns ‖step‖∞. Errs on a non-finite step.
+    fn integrate(&mut self, model: &Model, problem: &IkProblem, q: &mut DVector<f64>) -> Result<f64, IkError> {
+        integrate_into(model, q, &self.step, &mut self.q_next);
+        if problem.constraints.joint_limits {
+            // The bounds keep the step inside the limits; this only removes rounding.
+            for k in model.base_nq()..model.nq() {
+                self.q_next[k] = self.q_next[k].clamp(self.lower[k], self.upper[k]);
+            }
+        }
+        std::mem::swap(q, &mut self.q_next);
+        if !self.step.iter().all(|v| v.is_finite()) {
+            return Err(IkError::NonFinite("the IK step (numerical breakdown)".into()));
+        }
+        Ok(self.step.amax())
     }
 
     /// The hard step into `hard_step`: `min ½‖J Δv − e‖² + ½λ‖Δv‖²` within the bounds and rows
@@ -512,10 +506,8 @@ impl IkSolver {
         if p.h.nrows() != nv || p.c.nrows() != m_in {
             self.hard_qp = sized_qp(nv, m_in);
         }
-        if self.jac6.ncols() != nv {
-            self.jac6 = Matrix6xX::zeros(nv);
-            self.jac3 = Matrix3xX::zeros(nv);
-            self.grad_row = vec![0.0; nv];
+        if self.scratch.jac6.ncols() != nv {
+            self.scratch = Scratch::new(nv);
             self.step = DVector::zeros(nv);
             self.hard_step = DVector::zeros(nv);
         }
@@ -532,441 +524,273 @@ impl IkSolver {
     }
 }
 
-/// Fills the step bounds and inequality rows of the hard QP (the soft level maps them into the
-/// null space).
-/// Returns whether any general inequality row is live.
-#[allow(clippy::too_many_arguments)]
-fn assemble_constraints(
-    model: &Model,
-    collisions: Option<&CollisionModel>,
-    problem: &IkProblem,
-    kin: &Kinematics<'_>,
-    q: &DVector<f64>,
-    max_step: f64,
-    lower: &DVector<f64>,
-    upper: &DVector<f64>,
-    p: &mut QpProblem,
-    jac3: &mut Matrix3xX<f64>,
-    grad_row: &mut [f64],
-) -> Result<bool, IkError> {
-    let c = &problem.constraints;
-    let (bq, bv) = (model.base_nq(), model.base_nv());
-    let lb = p.lb.get_or_insert_with(|| DVector::zeros(model.nv()));
-    let ub = p.ub.get_or_insert_with(|| DVector::zeros(model.nv()));
-    for k in 0..model.nv() {
-        let (mut lo, mut hi) = (-max_step, max_step);
-        if c.joint_limits && k >= bv {
-            let i = bq + (k - bv);
-            lo = lo.max(lower[i] - q[i]).min(0.0);
-            hi = hi.min(upper[i] - q[i]).max(0.0);
-        }
-        lb[k] = lo;
-        ub[k] = hi;
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::{IkProblemSpec, ResolvedProblem};
+    use mcplan_model::configuration::difference;
+    use mcplan_model::testing::SplitMix64;
+    use mcplan_robot::Robot;
+
+    fn coman() -> Robot {
+        mcplan_robot::builtin("coman").unwrap()
     }
 
-    let mut row = 0;
-    let mut live = false;
-    if let Some(poly) = &c.com_polygon {
-        kin.com_jacobian_into(jac3);
-        let com = kin.com();
-        for (n, d) in poly.normals.iter().zip(&poly.offsets) {
-            // n · (c + J_c Δv) ≤ d
-            for k in 0..model.nv() {
-                p.c[(row, k)] = n.x * jac3[(0, k)] + n.y * jac3[(1, k)];
-            }
-            p.l[row] = f64::NEG_INFINITY;
-            p.u[row] = d - (n.x * com.x + n.y * com.y);
-            row += 1;
-            live = true;
-        }
+    fn example(robot: &Robot, text: &str) -> ResolvedProblem {
+        IkProblemSpec::from_json(text).unwrap().resolve(robot).unwrap()
     }
-    if !c.clearance.is_empty() {
-        let cm = collisions.ok_or(IkError::NoCollisionModel)?;
-        for pair in &c.clearance {
-            match proximity(cm, kin, pair.a, pair.b, c.clearance_activation.max(pair.margin))? {
-                Some(prox) => {
-                    // d + ∇d · Δv ≥ margin
-                    distance_gradient_into(cm, kin, pair.a, pair.b, &prox, jac3, grad_row);
-                    for (k, g) in grad_row.iter().enumerate() {
-                        p.c[(row, k)] = *g;
-                    }
-                    p.l[row] = pair.margin - prox.distance;
-                    p.u[row] = f64::INFINITY;
-                    live = true;
-                }
-                None => {
-                    p.c.row_mut(row).fill(0.0);
-                    p.l[row] = f64::NEG_INFINITY;
-                    p.u[row] = f64::INFINITY;
-                }
-            }
-            row += 1;
-        }
+
+    const CROUCH: &str = include_str!("../../../examples/ik/crouch_box.json");
+    const KNEEL: &str = include_str!("../../../examples/ik/kneel_box.json");
+
+    /// A solver standing at the start of an iteration at `q`: rows assembled, bounds written.
+    fn at(model: &Model, r: &ResolvedProblem, problem: &IkProblem, q: &DVector<f64>) -> (IkSolver, Evaluation) {
+        let mut solver = IkSolver::new(model);
+        solver.prepare(model, problem);
+        let q = solver.start_configuration(model, problem, q);
+        let mut residuals = vec![TaskResidual::default(); problem.tasks.len()];
+        let eval = solver
+            .evaluate(model, r.collisions.as_ref(), problem, &q, &mut residuals)
+            .unwrap();
+        let (lower, upper) = (solver.lower.clone(), solver.upper.clone());
+        write_step_bounds(
+            model,
+            problem,
+            &q,
+            problem.constraints.max_step,
+            &lower,
+            &upper,
+            &mut solver.hard_qp,
+        );
+        (solver, eval)
     }
-    Ok(live)
-}
 
-/// `(‖e‖² − ‖e − J Δv‖², ‖e − J Δv‖²)`: how much the linearised tasks predict `Δv` reduces
-/// their squared residual, and the residual they predict after it.
-fn linear_model_decrease(rows: &Rows, step: &DVector<f64>) -> (f64, f64) {
-    let mut after = 0.0;
-    for i in 0..rows.e.len() {
-        let mut r = rows.e[i];
-        for c in 0..step.len() {
-            r -= rows.j[(i, c)] * step[c];
-        }
-        after += r * r;
-    }
-    (rows.e.norm_squared() - after, after)
-}
-
-/// A lower side `l ≤ 0` up to rounding: tiny positive values (Δv₁ a hair outside) become 0.
-fn absorb_rounding_low(l: f64) -> f64 {
-    if l > 0.0 && l < 1e-9 { 0.0 } else { l }
-}
-
-/// An upper side `u ≥ 0` up to rounding.
-fn absorb_rounding_high(u: f64) -> f64 {
-    if u < 0.0 && u > -1e-9 { 0.0 } else { u }
-}
-
-/// A QP of `nv` variables with room for `m_in` inequality rows and bounds.
-fn sized_qp(nv: usize, m_in: usize) -> QpProblem {
-    QpProblem::new(DMatrix::identity(nv, nv), DVector::zeros(nv))
-        .with_inequalities(
-            DMatrix::zeros(m_in, nv),
-            DVector::from_element(m_in, f64::NEG_INFINITY),
-            DVector::from_element(m_in, f64::INFINITY),
-        )
-        .with_bounds(DVector::zeros(nv), DVector::zeros(nv))
-}
-
-/// Writes every task's rows into `hard` / `soft` and its residual; returns whether all hard tasks
-/// are within tolerance.
-#[allow(clippy::too_many_arguments)]
-fn assemble_tasks(
-    kin: &Kinematics<'_>,
-    q: &DVector<f64>,
-    problem: &IkProblem,
-    hard: &mut Rows,
-    soft: &mut Rows,
-    jac6: &mut Matrix6xX<f64>,
-    jac3: &mut Matrix3xX<f64>,
-    residuals: &mut [TaskResidual],
-) -> bool {
-    let model = kin.model();
-    let (mut rh, mut rs) = (0, 0);
-    let mut hard_met = true;
-    for (task, res) in problem.tasks.iter().zip(residuals.iter_mut()) {
-        let (rows, r0, scale) = match task.priority {
-            Priority::Hard => (&mut *hard, &mut rh, 1.0),
-            Priority::Soft { weight } => (&mut *soft, &mut rs, weight.sqrt()),
-        };
-        *res = TaskResidual::default();
-        let start = *r0;
-        match &task.kind {
-            TaskKind::FramePose { frame, target } => {
-                let x = kin.world_from_frame(*frame);
-                kin.frame_jacobian_into(*frame, jac6);
-                let ep = target.translation.vector - x.translation.vector;
-                // World-axes rotation error: exp(e_r) R = R* (the LWA angular velocity's frame).
-                let er = log3(&(target.rotation * x.rotation.inverse()));
-                for k in 0..3 {
-                    rows.e[start + k] = scale * ep[k];
-                    rows.e[start + 3 + k] = scale * er[k];
-                }
-                for k in 0..6 {
-                    for c in 0..model.nv() {
-                        rows.j[(start + k, c)] = scale * jac6[(k, c)];
+    /// Seeds around the example's: joints moved at random, each pushed onto a limit with
+    /// probability `at_limit`.
+    fn seeds(model: &Model, seed: &DVector<f64>, n: usize, at_limit: f64) -> Vec<DVector<f64>> {
+        let mut rng = SplitMix64::new(17);
+        let (lo, hi) = (lower_limits(model), upper_limits(model));
+        (0..n)
+            .map(|_| {
+                let mut q = seed.clone();
+                for k in model.base_nq()..model.nq() {
+                    q[k] = (q[k] + rng.range(-0.4, 0.4)).clamp(lo[k], hi[k]);
+                    if rng.uniform() < at_limit {
+                        q[k] = if rng.uniform() < 0.5 { lo[k] } else { hi[k] };
                     }
                 }
-                *r0 += 6;
-                res.position = Some(ep.norm());
-                res.rotation = Some(er.norm());
-            }
-            TaskKind::FramePosition { frame, target, axes } => {
-                let x = kin.world_from_frame(*frame).translation.vector;
-                kin.point_jacobian_into(*frame, &Vec3::zeros(), jac3);
-                write_axes(rows, r0, scale, *axes, &(target - x), jac3, res);
-            }
-            TaskKind::FrameOrientation { frame, target, axes } => {
-                let x = kin.world_from_frame(*frame);
-                kin.frame_jacobian_into(*frame, jac6);
-                let er = log3(&(target * x.rotation.inverse()));
-                let mut sq = 0.0;
-                for a in axes.indices() {
-                    rows.e[*r0] = scale * er[a];
-                    for c in 0..model.nv() {
-                        rows.j[(*r0, c)] = scale * jac6[(3 + a, c)];
-                    }
-                    sq += er[a] * er[a];
-                    *r0 += 1;
-                }
-                res.rotation = Some(sq.sqrt());
-            }
-            TaskKind::RollingContact {
-                frame,
-                centre,
-                rotation,
-                radius,
-                normal,
-            } => {
-                let x = kin.world_from_frame(*frame);
-                kin.frame_jacobian_into(*frame, jac6);
-                let turn = log3(&(x.rotation * rotation.inverse()));
-                let target = centre + *radius * turn.cross(normal);
-                let ep = target - x.translation.vector;
-                // d(c − r θ×n) = J_v + r [n]× J_ω, with dθ ≈ ω (the steps are small turns).
-                let (n, r) = (normal, *radius);
-                for k in 0..3 {
-                    rows.e[start + k] = scale * ep[k];
-                }
-                for c in 0..model.nv() {
-                    let w = Vec3::new(jac6[(3, c)], jac6[(4, c)], jac6[(5, c)]);
-                    let nw = n.cross(&w);
-                    for k in 0..3 {
-                        rows.j[(start + k, c)] = scale * (jac6[(k, c)] + r * nw[k]);
-                    }
-                }
-                *r0 += 3;
-                res.position = Some(ep.norm());
-            }
-            TaskKind::Com { target, axes } => {
-                let x = kin.com();
-                kin.com_jacobian_into(jac3);
-                write_axes(rows, r0, scale, *axes, &(target - x), jac3, res);
-            }
-            TaskKind::BasePosition { target, axes } => {
-                let x = kin.world_from_body(BodyId(0)).translation.vector;
-                kin.body_point_jacobian_into(BodyId(0), &x, jac3);
-                write_axes(rows, r0, scale, *axes, &(target - x), jac3, res);
-            }
-            TaskKind::Posture { target } => {
-                let mut sq = 0.0;
-                for (i, &(joint, value)) in target.iter().enumerate() {
-                    let e = value - q[model.q_index(joint)];
-                    sq += e * e;
-                    rows.j.row_mut(start + i).fill(0.0);
-                    rows.j[(start + i, model.v_index(joint))] = scale;
-                    rows.e[start + i] = scale * e;
-                }
-                *r0 += target.len();
-                res.joints = Some(sq.sqrt());
-            }
-        }
-        if task.is_hard() {
-            let tol = problem.tolerance;
-            hard_met &= res.max() <= tol;
-        }
+                q
+            })
+            .collect()
     }
-    hard_met
-}
 
-fn write_axes(
-    rows: &mut Rows,
-    r0: &mut usize,
-    scale: f64,
-    axes: crate::Axes,
-    error: &Vec3,
-    jac3: &Matrix3xX<f64>,
-    res: &mut TaskResidual,
-) {
-    let mut sq = 0.0;
-    for a in axes.indices() {
-        rows.e[*r0] = scale * error[a];
-        for c in 0..jac3.ncols() {
-            rows.j[(*r0, c)] = scale * jac3[(a, c)];
+    fn assert_within(p: &QpProblem, x: &DVector<f64>, slack: f64, what: &str) {
+        for k in 0..x.len() {
+            assert!(
+                x[k] >= p.lower_bound(k) - slack && x[k] <= p.upper_bound(k) + slack,
+                "{what}: Δv[{k}] = {} outside [{}, {}]",
+                x[k],
+                p.lower_bound(k),
+                p.upper_bound(k)
+            );
         }
-        sq += error[a] * error[a];
-        *r0 += 1;
+        let cx = &p.c * x;
+        for i in 0..cx.len() {
+            assert!(
+                cx[i] >= p.l[i] - slack && cx[i] <= p.u[i] + slack,
+                "{what}: row {i} = {} outside [{}, {}]",
+                cx[i],
+                p.l[i],
+                p.u[i]
+            );
+        }
     }
-    res.position = Some(sq.sqrt());
-}
 
-/// Coordinates beyond this (m) are treated as malformed: a kilometre-scale target is a unit or
-/// frame mistake, and squared residuals of 1e155 m overflow.
-const MAX_COORDINATE: f64 = 1e6;
-
-/// Rejects problems the solver cannot attempt, with a message naming the culprit.
-fn validate(
-    model: &Model,
-    collisions: Option<&CollisionModel>,
-    problem: &IkProblem,
-    seed: &DVector<f64>,
-) -> Result<(), IkError> {
-    if problem.tasks.is_empty() {
-        return Err(IkError::NoTasks);
-    }
-    if seed.len() != model.nq() {
-        return Err(mcplan_model::ModelError::DimensionMismatch {
-            what: "seed configuration",
-            expected: model.nq(),
-            got: seed.len(),
-        }
-        .into());
-    }
-    if let Some(k) = seed.iter().position(|v| !v.is_finite() || v.abs() > MAX_COORDINATE) {
-        return Err(IkError::NonFinite(format!("seed entry {k} ({})", seed[k])));
-    }
-    if model.is_floating() {
-        let norm = seed.rows(3, 4).norm();
-        if !(1e-6..=1e6).contains(&norm) {
-            return Err(IkError::Invalid(format!(
-                "seed base quaternion has norm {norm}; it must be unit"
-            )));
-        }
-    }
-    let positive = |what: &str, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(IkError::Invalid(format!("{what} must be positive and finite, got {v}")))
-        }
-    };
-    positive("tolerance", problem.tolerance)?;
-    positive("max_step", problem.constraints.max_step)?;
-    if problem.constraints.clearance_activation.is_nan() || problem.constraints.clearance_activation < 0.0 {
-        return Err(IkError::Invalid("clearance_activation must be ≥ 0".into()));
-    }
-    for (i, t) in problem.tasks.iter().enumerate() {
-        validate_task(model, i, t)?;
-    }
-    if let Some(p) = &problem.constraints.com_polygon {
-        if p.normals.len() != p.offsets.len() {
-            return Err(IkError::Invalid(
-                "com polygon: normals and offsets differ in length".into(),
-            ));
-        }
-        let finite =
-            p.normals.iter().all(|n| n.iter().all(|v| v.is_finite())) && p.offsets.iter().all(|d| d.is_finite());
-        if !finite {
-            return Err(IkError::NonFinite("com polygon".into()));
-        }
-    }
-    if !problem.constraints.clearance.is_empty() {
-        let cm = collisions.ok_or(IkError::NoCollisionModel)?;
-        for c in &problem.constraints.clearance {
-            if !c.margin.is_finite() {
-                return Err(IkError::NonFinite("clearance margin".into()));
-            }
-            for s in [c.a, c.b] {
-                if !cm.contains(s) {
-                    return Err(IkError::Invalid(format!(
-                        "clearance shape {s:?} is not in the collision model"
-                    )));
+    /// The hard step without inequality rows (the bounded least squares): within the bounds,
+    /// it reduces the linearised hard error, and it is optimal (the KKT conditions of
+    /// `min ½‖J Δv − e‖² + ½λ‖Δv‖²` on a box: zero gradient on free coordinates, a gradient
+    /// pointing into the box at an active bound).
+    #[test]
+    fn hard_step_is_the_bounded_damped_least_squares_optimum() {
+        let robot = coman();
+        let model = &robot.model;
+        let r = example(&robot, CROUCH);
+        let mut problem = r.problem.clone();
+        problem.constraints.max_step = 0.05; // bounds active
+        let mut active = 0;
+        for (case, q) in seeds(model, &r.seed, 12, 0.15).iter().enumerate() {
+            let (mut solver, eval) = at(model, &r, &problem, q);
+            assert!(!eval.rows_live);
+            assert_eq!(solver.hard_step(true, false).unwrap(), ControlFlow::Continue(()));
+            let x = solver.hard_step.clone();
+            assert_eq!(solver.step, x, "the step starts as the hard step");
+            let p = &solver.hard_qp;
+            assert_within(p, &x, 1e-12, &format!("case {case}"));
+            let (j, e) = (&solver.hard.j, &solver.hard.e);
+            let after = (e - j * &x).norm();
+            assert!(
+                after < e.norm(),
+                "case {case}: linearised hard error {after} from {}",
+                e.norm()
+            );
+            let lambda = solver.settings.damping + solver.settings.damping_per_error * e.norm_squared();
+            let g = j.transpose() * (j * &x - e) + &x * lambda;
+            let scale = 1e-9 * (1.0 + (j.transpose() * e).amax());
+            for k in 0..x.len() {
+                let (lo, hi) = (p.lower_bound(k), p.upper_bound(k));
+                if x[k] <= lo + 1e-12 && lo < 0.0 {
+                    assert!(
+                        g[k] >= -scale,
+                        "case {case}: at its lower bound, Δv[{k}] has gradient {}",
+                        g[k]
+                    );
+                    active += 1;
+                } else if x[k] >= hi - 1e-12 && hi > 0.0 {
+                    assert!(
+                        g[k] <= scale,
+                        "case {case}: at its upper bound, Δv[{k}] has gradient {}",
+                        g[k]
+                    );
+                    active += 1;
+                } else if lo < x[k] && x[k] < hi {
+                    assert!(g[k].abs() <= scale, "case {case}: free Δv[{k}] has gradient {}", g[k]);
                 }
             }
         }
+        assert!(active > 0, "the fixture must exercise the bounds");
     }
-    Ok(())
-}
 
-fn validate_task(model: &Model, index: usize, task: &Task) -> Result<(), IkError> {
-    let name = || format!("task {index} ({})", task.kind.kind_name());
-    if let Priority::Soft { weight } = task.priority
-        && !(weight.is_finite() && weight > 0.0)
-    {
-        return Err(IkError::Invalid(format!(
-            "{}: weight must be positive and finite, got {weight}",
-            name()
-        )));
-    }
-    let frame_ok = |f: mcplan_model::FrameId| {
-        if f.0 < model.frames.len() {
-            Ok(())
-        } else {
-            Err(IkError::Invalid(format!("{}: frame id {} out of range", name(), f.0)))
-        }
-    };
-    let finite3 = |v: &Vec3| {
-        if v.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE) {
-            Ok(())
-        } else {
-            Err(IkError::NonFinite(format!(
-                "{}: target (or beyond {MAX_COORDINATE} m)",
-                name()
-            )))
-        }
-    };
-    match &task.kind {
-        TaskKind::FramePose { frame, target } => {
-            frame_ok(*frame)?;
-            finite3(&target.translation.vector)?;
-            if !target.rotation.matrix().iter().all(|x| x.is_finite()) {
-                return Err(IkError::NonFinite(format!("{}: target orientation", name())));
-            }
-        }
-        TaskKind::FramePosition { frame, target, axes } => {
-            frame_ok(*frame)?;
-            finite3(target)?;
-            no_axes(*axes, &name)?;
-        }
-        TaskKind::FrameOrientation { frame, target, axes } => {
-            frame_ok(*frame)?;
-            if !target.matrix().iter().all(|x| x.is_finite()) {
-                return Err(IkError::NonFinite(format!("{}: target orientation", name())));
-            }
-            no_axes(*axes, &name)?;
-        }
-        TaskKind::RollingContact {
-            frame,
-            centre,
-            rotation,
-            radius,
-            normal,
-        } => {
-            frame_ok(*frame)?;
-            finite3(centre)?;
-            if !rotation.matrix().iter().all(|x| x.is_finite()) {
-                return Err(IkError::NonFinite(format!("{}: previous orientation", name())));
-            }
-            if !(radius.is_finite() && *radius >= 0.0) {
-                return Err(IkError::Invalid(format!("{}: radius {radius} is not ≥ 0", name())));
-            }
-            let unit = (normal.norm() - 1.0).abs() <= 1e-6;
-            if !unit {
-                return Err(IkError::Invalid(format!(
-                    "{}: the surface normal is not a unit vector",
-                    name()
-                )));
-            }
-        }
-        TaskKind::Com { target, axes } => {
-            finite3(target)?;
-            no_axes(*axes, &name)?;
-        }
-        TaskKind::BasePosition { target, axes } => {
-            if !model.is_floating() {
-                return Err(IkError::Invalid(format!("{}: the model has a fixed base", name())));
-            }
-            finite3(target)?;
-            no_axes(*axes, &name)?;
-        }
-        TaskKind::Posture { target } => {
-            if target.is_empty() {
-                return Err(IkError::Invalid(format!("{}: no joint", name())));
-            }
-            for &(j, v) in target {
-                if j.0 >= model.joints.len() {
-                    return Err(IkError::Invalid(format!("{}: joint id {} out of range", name(), j.0)));
-                }
-                if !v.is_finite() {
-                    return Err(IkError::NonFinite(format!(
-                        "{}: target of {}",
-                        name(),
-                        model.joint(j).name
-                    )));
+    /// The hard step with live CoM-polygon rows (the QP): within the bounds and the rows, and
+    /// reducing the linearised hard error.
+    #[test]
+    fn hard_step_respects_the_com_polygon_rows() {
+        let robot = coman();
+        let model = &robot.model;
+        let r = example(&robot, KNEEL);
+        for (case, q) in seeds(model, &r.seed, 8, 0.15).iter().enumerate() {
+            let (mut solver, eval) = at(model, &r, &r.problem, q);
+            assert!(eval.rows_live);
+            match solver.hard_step(true, true).unwrap() {
+                ControlFlow::Continue(()) => {}
+                // A seed whose CoM no bounded step brings into the polygon.
+                ControlFlow::Break(status) => {
+                    assert_eq!(status, IkStatus::Infeasible, "case {case}");
+                    continue;
                 }
             }
+            let x = &solver.hard_step;
+            assert_within(&solver.hard_qp, x, 1e-9, &format!("case {case}"));
+            let (j, e) = (&solver.hard.j, &solver.hard.e);
+            assert!((e - j * x).norm() < e.norm(), "case {case}");
         }
     }
-    Ok(())
-}
 
-fn no_axes(axes: crate::Axes, name: &dyn Fn() -> String) -> Result<(), IkError> {
-    if axes.count() == 0 {
-        Err(IkError::Invalid(format!("{}: no axis selected", name())))
-    } else {
-        Ok(())
+    /// The soft step moves only in the null space of the hard Jacobian (the hard level's
+    /// linearised progress is kept to 1e-10), stays within the bounds and rows, and does not
+    /// raise the soft level's damped cost above the hard step's.
+    #[test]
+    fn soft_step_lies_in_the_hard_null_space() {
+        let robot = coman();
+        let model = &robot.model;
+        for text in [CROUCH, KNEEL] {
+            let r = example(&robot, text);
+            let mut moving = 0;
+            for (case, q) in seeds(model, &r.seed, 8, 0.0).iter().enumerate() {
+                let (mut solver, eval) = at(model, &r, &r.problem, q);
+                if solver.hard_step(true, eval.rows_live).unwrap().is_break() {
+                    continue;
+                }
+                let x1 = solver.hard_step.clone();
+                assert_eq!(
+                    solver.soft_step(true, eval.rows_live, 1e-2).unwrap(),
+                    ControlFlow::Continue(())
+                );
+                let x = solver.step.clone();
+                let moved = &x - &x1;
+                if moved.amax() > 1e-3 {
+                    moving += 1;
+                }
+                let drift = (&solver.hard.j * &moved).amax();
+                assert!(drift <= 1e-10, "case {case}: J_h (Δv − Δv₁) = {drift:e}");
+                assert_within(&solver.hard_qp, &x, 1e-9, &format!("case {case}"));
+                let lambda = solver.settings.soft_damping;
+                let cost =
+                    |v: &DVector<f64>| (&solver.soft.j * v - &solver.soft.e).norm_squared() + lambda * v.norm_squared();
+                assert!(
+                    cost(&x) <= cost(&x1) + 1e-12,
+                    "case {case}: soft cost {} from {}",
+                    cost(&x),
+                    cost(&x1)
+                );
+            }
+            assert!(moving >= 4, "the soft level moved in {moving} of 8 cases only");
+        }
+    }
+
+    /// The trust region at work: a larger μ gives a shorter soft step (strictly, where no bound
+    /// is in the way), and a very large one almost none.
+    #[test]
+    fn soft_damping_shortens_the_soft_step() {
+        let robot = coman();
+        let model = &robot.model;
+        let r = example(&robot, CROUCH);
+        let mut problem = r.problem.clone();
+        problem.constraints.joint_limits = false;
+        problem.constraints.max_step = 100.0;
+        let (mut solver, eval) = at(model, &r, &problem, &r.seed);
+        assert!(solver.hard_step(true, eval.rows_live).unwrap().is_continue());
+        let x1 = solver.hard_step.clone();
+        let mut previous = f64::INFINITY;
+        let mut first = None;
+        for mu in [1e-4, 1e-2, 1.0, 1e2, 1e6] {
+            assert!(solver.soft_step(true, false, mu).unwrap().is_continue());
+            let length = (&solver.step - &x1).norm();
+            assert!(length < previous, "μ = {mu}: ‖Δv₂‖ = {length} after {previous}");
+            previous = length;
+            first.get_or_insert(length);
+        }
+        let first = first.unwrap_or(0.0);
+        assert!(
+            first > 1.0 && previous < 1e-5 * first,
+            "μ = 1e6 still moves {previous} (μ = 1e-4: {first})"
+        );
+    }
+
+    /// Integration: `q ⊕ step` on the configuration manifold (the difference back is the step),
+    /// a unit base quaternion, the joints inside their limits, and ‖step‖∞ returned.
+    #[test]
+    fn integrate_moves_by_the_step_and_keeps_the_limits() {
+        let robot = coman();
+        let model = &robot.model;
+        let problem = IkProblem::default();
+        let mut solver = IkSolver::new(model);
+        solver.prepare(model, &problem);
+        let mut rng = SplitMix64::new(5);
+        let (lo, hi) = (lower_limits(model), upper_limits(model));
+        for _ in 0..20 {
+            let q0 = mcplan_model::testing::random_configuration(model, &mut rng);
+            let step = DVector::from_fn(model.nv(), |k, _| {
+                if k < model.base_nv() {
+                    rng.range(-0.3, 0.3)
+                } else {
+                    // Within the limits, as the bounds make it.
+                    let i = model.base_nq() + k - model.base_nv();
+                    rng.range(lo[i] - q0[i], hi[i] - q0[i]).clamp(-0.3, 0.3)
+                }
+            });
+            solver.step.copy_from(&step);
+            let mut q = q0.clone();
+            let size = solver.integrate(model, &problem, &mut q).unwrap();
+            assert_eq!(size, step.amax());
+            assert!((difference(model, &q0, &q).unwrap() - &step).amax() < 1e-12);
+            assert!((q.fixed_rows::<4>(3).norm() - 1.0).abs() < 1e-14);
+            assert!((model.base_nq()..model.nq()).all(|k| q[k] >= lo[k] && q[k] <= hi[k]));
+        }
+        solver.step.fill(f64::NAN);
+        let mut q = mcplan_model::configuration::neutral(model);
+        assert!(matches!(
+            solver.integrate(model, &problem, &mut q),
+            Err(IkError::NonFinite(_))
+        ));
     }
 }
