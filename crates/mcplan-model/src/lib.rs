@@ -35,4 +35,4 @@ pub use mcplan_math as math;
 pub use model::{
     Body, BodyId, Frame, FrameId, FrameKind, GRAVITY, Inertia, Joint, JointId, JointKind, Model, RootJoint,
 };
-pub use urdf::{MAX_URDF_BYTES, MAX_XML_DEPTH, MeshLoader, UrdfOptions, model_from_urdf};
+pub use urdf::{MAX_URDF_BYTES, MAX_XML_DEPTH, MeshLoader, UrdfOptions, VisualShape, model_from_urdf, visual_shapes};

@@ -354,56 +354,10 @@ fn add_link(
         b.inertia = b.inertia.merged(&in_link, body_from_link);
     }
     for c in &link.collision {
-        let link_from_shape = pose(&c.origin, &format!("collision of link {:?}", link.name))?;
-        let what = || format!("collision size of link {:?}", link.name);
-        let geometry = match &c.geometry {
-            urdf_rs::Geometry::Box { size } => {
-                let s = vec3(size);
-                for k in 0..3 {
-                    positive(s[k], what)?;
-                }
-                Geometry::Box { half_extents: s / 2.0 }
-            }
-            urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere {
-                radius: positive(*radius, what)?,
-            },
-            urdf_rs::Geometry::Cylinder { radius, length } => {
-                let (radius, half_length) = (positive(*radius, what)?, positive(*length, what)? / 2.0);
-                if options.cylinders_as_capsules {
-                    Geometry::Capsule { radius, half_length }
-                } else {
-                    Geometry::Cylinder { radius, half_length }
-                }
-            }
-            urdf_rs::Geometry::Capsule { radius, length } => Geometry::Capsule {
-                radius: positive(*radius, what)?,
-                half_length: positive(*length, what)? / 2.0,
-            },
-            urdf_rs::Geometry::Mesh { filename, scale } => {
-                let Some(loader) = meshes.as_mut() else {
-                    continue;
-                };
-                let scale = scale.as_ref().map(vec3).unwrap_or(Vec3::new(1.0, 1.0, 1.0));
-                if !scale.iter().all(|s| s.is_finite() && *s != 0.0) {
-                    return Err(ModelError::Mesh {
-                        link: link.name.clone(),
-                        file: filename.clone(),
-                        reason: format!("bad scale {scale:?}"),
-                    });
-                }
-                let mesh_err = |reason: String| ModelError::Mesh {
-                    link: link.name.clone(),
-                    file: filename.clone(),
-                    reason,
-                };
-                let lower = filename.to_ascii_lowercase();
-                if !lower.ends_with(".stl") {
-                    return Err(mesh_err("only STL meshes are supported".into()));
-                }
-                let bytes = loader(filename).map_err(mesh_err)?;
-                let (vertices, triangles) = parse_stl(&bytes, scale).map_err(|e| mesh_err(e.to_string()))?;
-                Geometry::Mesh { vertices, triangles }
-            }
+        let what = format!("collision of link {:?}", link.name);
+        let link_from_shape = pose(&c.origin, &what)?;
+        let Some(geometry) = geometry(&c.geometry, &link.name, options.cylinders_as_capsules, meshes)? else {
+            continue;
         };
         model.bodies[body.0].collisions.push(CollisionShape {
             link: link.name.clone(),
@@ -412,4 +366,118 @@ fn add_link(
         });
     }
     Ok(())
+}
+
+/// A URDF geometry element as a [`Geometry`]; `None` for a mesh when no loader is given.
+fn geometry(
+    g: &urdf_rs::Geometry,
+    link: &str,
+    cylinders_as_capsules: bool,
+    meshes: &mut Option<&mut MeshLoader<'_>>,
+) -> Result<Option<Geometry>, ModelError> {
+    let what = || format!("geometry size of link {link:?}");
+    Ok(Some(match g {
+        urdf_rs::Geometry::Box { size } => {
+            let s = vec3(size);
+            for k in 0..3 {
+                positive(s[k], what)?;
+            }
+            Geometry::Box { half_extents: s / 2.0 }
+        }
+        urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere {
+            radius: positive(*radius, what)?,
+        },
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            let (radius, half_length) = (positive(*radius, what)?, positive(*length, what)? / 2.0);
+            if cylinders_as_capsules {
+                Geometry::Capsule { radius, half_length }
+            } else {
+                Geometry::Cylinder { radius, half_length }
+            }
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => Geometry::Capsule {
+            radius: positive(*radius, what)?,
+            half_length: positive(*length, what)? / 2.0,
+        },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let Some(loader) = meshes.as_mut() else {
+                return Ok(None);
+            };
+            let mesh_err = |reason: String| ModelError::Mesh {
+                link: link.to_string(),
+                file: filename.clone(),
+                reason,
+            };
+            let scale = scale.as_ref().map(vec3).unwrap_or(Vec3::new(1.0, 1.0, 1.0));
+            if !scale.iter().all(|s| s.is_finite() && *s != 0.0) {
+                return Err(mesh_err(format!("bad scale {scale:?}")));
+            }
+            if !filename.to_ascii_lowercase().ends_with(".stl") {
+                return Err(mesh_err("only STL meshes are supported".into()));
+            }
+            let bytes = loader(filename).map_err(mesh_err)?;
+            let (vertices, triangles) = parse_stl(&bytes, scale).map_err(|e| mesh_err(e.to_string()))?;
+            Geometry::Mesh { vertices, triangles }
+        }
+    }))
+}
+
+/// A visual element of a URDF link, placed on the body of `model` that the link belongs to.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VisualShape {
+    /// The body it moves with.
+    pub body: BodyId,
+    /// The URDF link it came from.
+    pub link: String,
+    /// Its placement in the body frame.
+    pub body_from_shape: Iso3,
+    /// The geometry (meshes scaled, as for collisions).
+    pub geometry: Geometry,
+    /// Colour (red, green, blue, alpha in 0..1) of its material, when the URDF gives one.
+    pub rgba: Option<[Real; 4]>,
+}
+
+/// The `<visual>` elements of a URDF, each placed on its link's body of `model` (a model read
+/// from a URDF of the same tree: every link is one of its frames). Meshes are read through
+/// `meshes`; a material named without a colour takes the colour of the robot-level material of
+/// that name.
+pub fn visual_shapes(xml: &str, model: &Model, meshes: &mut MeshLoader<'_>) -> Result<Vec<VisualShape>, ModelError> {
+    precheck_xml(xml)?;
+    let robot = urdf_rs::read_from_string(xml).map_err(|e| ModelError::Parse(one_line(&e.to_string())))?;
+    let named: HashMap<&str, [Real; 4]> = robot
+        .materials
+        .iter()
+        .filter_map(|m| m.color.as_ref().map(|c| (m.name.as_str(), c.rgba.0)))
+        .collect();
+    let mut loader = Some(meshes);
+    let mut shapes = Vec::new();
+    for link in &robot.links {
+        let frame = model
+            .frames
+            .iter()
+            .find(|f| f.kind == FrameKind::Link && f.name == link.name)
+            .ok_or_else(|| {
+                ModelError::InvalidValue(format!("link {:?} is not in model {:?}", link.name, model.name))
+            })?;
+        for v in &link.visual {
+            let link_from_shape = pose(&v.origin, &format!("visual of link {:?}", link.name))?;
+            let Some(geometry) = geometry(&v.geometry, &link.name, false, &mut loader)? else {
+                continue;
+            };
+            let rgba = v.material.as_ref().and_then(|m| {
+                m.color
+                    .as_ref()
+                    .map(|c| c.rgba.0)
+                    .or_else(|| named.get(m.name.as_str()).copied())
+            });
+            shapes.push(VisualShape {
+                body: frame.body,
+                link: link.name.clone(),
+                body_from_shape: frame.body_from_frame * link_from_shape,
+                geometry,
+                rgba,
+            });
+        }
+    }
+    Ok(shapes)
 }

@@ -1,6 +1,7 @@
 //! The robots shipped inside the binary: COMAN 23-DOF (`coman`) and 29-DOF (`coman29`).
 //! Their capsule URDFs and profiles are compiled in, so they need no files at run time; so
-//! are the mesh URDFs and the simplified collision meshes (840 KB) of their exact geometry.
+//! are the mesh URDFs and the simplified collision meshes (840 KB) of their exact geometry,
+//! and the visual meshes (5.4 MB) for viewers, linked in only by a program that asks for them.
 
 use crate::error::RobotError;
 use crate::profile::RobotProfile;
@@ -45,6 +46,60 @@ simple_meshes!(
     "Torso3.STL",
     "Waist.STL",
 );
+
+macro_rules! visual_meshes {
+    ($($name:literal),* $(,)?) => {
+        /// The visual meshes the mesh URDFs name (`meshes/NAME`).
+        const VISUAL_MESHES: &[(&str, &[u8])] = &[
+            $(($name, include_bytes!(concat!("../../../assets/models/coman/meshes/", $name)))),*
+        ];
+    };
+}
+visual_meshes!(
+    "Arm0.STL",
+    "Arm1.STL",
+    "Arm2.STL",
+    "Elbow.STL",
+    "Forearm0.STL",
+    "Forearm1.STL",
+    "Forearm2.STL",
+    "ForearmOld.STL",
+    "Leg0.STL",
+    "Leg1.STL",
+    "Leg2.STL",
+    "Leg3.STL",
+    "Leg4.STL",
+    "SoftHandOpen.STL",
+    "Torso1.STL",
+    "Torso2.STL",
+    "Torso3.STL",
+    "Waist.STL",
+);
+
+/// A compiled-in visual mesh by the name a built-in mesh URDF gives it.
+fn builtin_visual_mesh(name: &str) -> Result<Vec<u8>, String> {
+    let file = name.strip_prefix("meshes/").unwrap_or(name);
+    VISUAL_MESHES
+        .iter()
+        .find(|(n, _)| *n == file)
+        .map(|(_, bytes)| bytes.to_vec())
+        .ok_or_else(|| format!("visual mesh {name:?} is not compiled in"))
+}
+
+/// The visual shapes of a built-in robot (its mesh URDF's `<visual>` elements, meshes
+/// compiled in), placed on the bodies of `robot`'s model.
+pub fn builtin_visuals(name: &str, robot: &Robot) -> Result<Vec<mcplan_model::VisualShape>, RobotError> {
+    let urdf = match name {
+        "coman" => COMAN_EXACT_URDF,
+        "coman29" => COMAN29_EXACT_URDF,
+        _ => return Err(RobotError::UnknownBuiltin(name.to_string())),
+    };
+    Ok(mcplan_model::visual_shapes(
+        urdf,
+        &robot.model,
+        &mut builtin_visual_mesh,
+    )?)
+}
 
 /// A compiled-in collision mesh by the name a built-in mesh URDF gives it.
 fn builtin_mesh(name: &str) -> Result<Vec<u8>, String> {

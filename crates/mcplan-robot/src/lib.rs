@@ -16,7 +16,7 @@ mod error;
 mod profile;
 mod robot;
 
-pub use builtin::{BUILTIN_ROBOTS, builtin, builtin_sources};
+pub use builtin::{BUILTIN_ROBOTS, builtin, builtin_sources, builtin_visuals};
 pub use configuration::{BasePose, Configuration, ModelConfiguration, QUATERNION_TOLERANCE};
 pub use error::RobotError;
 pub use profile::{

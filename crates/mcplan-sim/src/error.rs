@@ -32,6 +32,15 @@ pub enum SimError {
         /// Simulated time of the blow-up (s).
         time: f64,
     },
+    /// A simulation CSV (`simulation_trajectory.csv`, `simulation_forces.csv`) does not fit
+    /// its report or its model.
+    #[error("{file}: {reason}")]
+    Csv {
+        /// The file's role, as its plan-folder name.
+        file: &'static str,
+        /// What is wrong, with the line.
+        reason: String,
+    },
     /// Writing the plot failed.
     #[error("cannot draw the plot: {0}")]
     Plot(String),

@@ -31,6 +31,7 @@ mod control;
 mod engine;
 mod error;
 pub mod gravity;
+mod mjcf;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
 mod plan_clock;
@@ -44,9 +45,12 @@ pub use contact_log::{ContactLoss, ContactRecord, UnplannedContact};
 pub use control::{ControlInput, Controller, ControllerLaws, JointMode};
 pub use engine::{BodyMass, Engine, EngineContact, JointCommand};
 pub use error::SimError;
+pub use mjcf::{MjcfKey, mjcf_document, mjcf_qpos, mjcf_qpos_names};
 pub use plan_clock::LandingWait;
 pub use plot::plot_svg;
-pub use report::{ContactForces, Fall, JointTorque, JointTracking, SimulationReport, TimeSeries};
+pub use report::{
+    CONFIGURATIONS_CSV, ContactForces, FORCES_CSV, Fall, JointTorque, JointTracking, SimulationReport, TimeSeries,
+};
 pub use run::{initial_configuration, simulate};
 pub use settings::{
     Actuation, CollisionGeometry, ControllerGains, EngineKind, GravityCompensation, ImpedanceGains, PidGains, Push,

@@ -5,7 +5,55 @@ use std::io::Write;
 use mcplan_model::Model;
 use serde::{Deserialize, Serialize};
 
-use crate::SimulationSettings;
+use crate::{SimError, SimulationSettings};
+
+/// The plan-folder name of [`SimulationReport::write_configurations_csv`]'s file.
+pub const CONFIGURATIONS_CSV: &str = "simulation_trajectory.csv";
+/// The plan-folder name of [`SimulationReport::write_contact_forces_csv`]'s file.
+pub const FORCES_CSV: &str = "simulation_forces.csv";
+
+/// The rows after the header of a CSV whose header must be `header` and whose first column
+/// must be `times`, in order (each row's other columns).
+fn read_rows(file: &'static str, text: &str, header: &[String], times: &[f64]) -> Result<Vec<Vec<f64>>, SimError> {
+    let bad = |line: usize, reason: String| SimError::Csv {
+        file,
+        reason: format!("line {line}: {reason}"),
+    };
+    let mut lines = text.lines();
+    let found = lines.next().unwrap_or("");
+    if found != header.join(",") {
+        let shown: String = found.chars().take(80).collect();
+        return Err(bad(
+            1,
+            format!("the header is not the one written for this model ({shown:?}…)"),
+        ));
+    }
+    let mut rows = Vec::with_capacity(times.len());
+    for (k, line) in lines.enumerate() {
+        let n = k + 2;
+        let values: Vec<f64> = line
+            .split(',')
+            .map(|v| v.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
+            .collect::<Option<_>>()
+            .ok_or_else(|| bad(n, "a value is not a finite number".into()))?;
+        if values.len() != header.len() {
+            return Err(bad(n, format!("{} values for {} columns", values.len(), header.len())));
+        }
+        match times.get(k) {
+            Some(&t) if t == values[0] => {}
+            Some(&t) => return Err(bad(n, format!("time {} where the report has {t}", values[0]))),
+            None => return Err(bad(n, format!("more rows than the report's {} samples", times.len()))),
+        }
+        rows.push(values[1..].to_vec());
+    }
+    if rows.len() != times.len() {
+        return Err(bad(
+            rows.len() + 1,
+            format!("{} rows for the report's {} samples", rows.len(), times.len()),
+        ));
+    }
+    Ok(rows)
+}
 use crate::contact_log::{ContactLoss, ContactRecord, UnplannedContact};
 use crate::plan_clock::LandingWait;
 
@@ -224,6 +272,40 @@ impl SimulationReport {
             }
             writeln!(out)?;
         }
+        Ok(())
+    }
+
+    /// Reads back what [`SimulationReport::write_configurations_csv`] wrote into
+    /// `configurations`: the header must be the one written for `model`, and the rows the
+    /// report's `series` times, in order.
+    pub fn read_configurations_csv(&mut self, model: &Model, text: &str) -> Result<(), SimError> {
+        let mut header = vec!["time".to_string()];
+        if model.is_floating() {
+            header.extend(["base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw"].map(String::from));
+        }
+        header.extend(model.joints.iter().map(|j| j.name.clone()));
+        let rows = read_rows(CONFIGURATIONS_CSV, text, &header, &self.series.time)?;
+        self.configurations = rows;
+        Ok(())
+    }
+
+    /// Reads back what [`SimulationReport::write_contact_forces_csv`] wrote into
+    /// `contact_forces`: `time`, then one column per contact point or link, at the report's
+    /// `series` times.
+    pub fn read_contact_forces_csv(&mut self, text: &str) -> Result<(), SimError> {
+        let first = text.lines().next().unwrap_or("");
+        let header: Vec<String> = first.split(',').map(str::to_string).collect();
+        if header.first().map(String::as_str) != Some("time") || header[1..].iter().any(String::is_empty) {
+            return Err(SimError::Csv {
+                file: FORCES_CSV,
+                reason: format!("line 1: expected `time` and a name per column, found {first:?}"),
+            });
+        }
+        let samples = read_rows(FORCES_CSV, text, &header, &self.series.time)?;
+        self.contact_forces = ContactForces {
+            names: header[1..].to_vec(),
+            samples,
+        };
         Ok(())
     }
 

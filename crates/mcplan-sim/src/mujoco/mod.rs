@@ -4,13 +4,11 @@
 //! under a free joint, hinge joints on the URDF axes, the URDF masses and full inertias, the
 //! model's collision shapes, ground and obstacle boxes with their friction.
 //!
-//! Actuation: each joint's damping is the controller's (from [`ControllerLaws`]) and lives in
+//! Actuation: each joint's damping is the controller's (from [`crate::ControllerLaws`]) and lives in
 //! the model, where the `implicitfast` integrator treats it implicitly — explicit Kd = 20 at
 //! 1 kHz is what diverges on light links (DESIGN.md §7); the stiffness term and the rest of the
-//! torque are applied as generalized forces. With [`Actuation::Explicit`] the model has no
+//! torque are applied as generalized forces. With [`crate::Actuation::Explicit`] the model has no
 //! damping and everything is explicit.
-
-mod mjcf;
 
 use mcplan_model::math::{Iso3, Vec3};
 use mcplan_model::{BodyId, JointId};
@@ -19,9 +17,9 @@ use mcplan_scene::Scene;
 use mujoco_rs::prelude::*;
 use nalgebra::{DVector, Matrix3, Quaternion, UnitQuaternion};
 
-use crate::control::ControllerLaws;
 use crate::engine::{BodyMass, Engine, EngineContact, JointCommand};
-use crate::{Actuation, SimError, SimulationSettings};
+use crate::mjcf;
+use crate::{SimError, SimulationSettings};
 
 const NAME: &str = "mujoco";
 
@@ -59,25 +57,9 @@ impl MujocoEngine {
         q: &DVector<f64>,
         settings: &SimulationSettings,
     ) -> Result<Self, SimError> {
-        settings.validate()?;
         let model = &robot.model;
-        crate::rapier::check_model(model)?;
-        if q.len() != model.nq() {
-            return Err(err(format!(
-                "configuration has {} entries, the model {}",
-                q.len(),
-                model.nq()
-            )));
-        }
-        let laws = ControllerLaws::new(robot, settings)?;
-        let damping: Vec<f64> = (0..model.joints.len())
-            .map(|j| match settings.actuation {
-                Actuation::Implicit => laws.damping(JointId(j)),
-                Actuation::Explicit => 0.0,
-            })
-            .collect();
-        let shapes = crate::engine::simulated_shapes(robot, settings.collision_geometry);
-        let xml = mjcf::write(model, &shapes, scene, q, settings, &damping)?;
+        let damping = mjcf::joint_damping(robot, settings)?;
+        let xml = mjcf::mjcf_document(robot, scene, q, settings, &[])?;
         let mj = MjModel::from_xml_string(&xml).map_err(|e| err(e.to_string()))?;
         let mut data = MjData::new(Box::new(mj));
         let m = data.model();

@@ -1,23 +1,97 @@
-//! The robot model and scene as an MJCF document.
+//! The robot model and scene as an MJCF document: what the MuJoCo engine loads, and what
+//! `mcplan export --mjcf` writes (with the plan's key-frames as `<key>`s) for a MuJoCo user.
+//! Part of the default build: writing MJCF needs no MuJoCo.
 
 use std::fmt::Write;
 
 use mcplan_model::math::{Iso3, Vec3};
 use mcplan_model::shape::{CollisionShape, Geometry};
-use mcplan_model::{BodyId, Model};
+use mcplan_model::{BodyId, JointId, Model, RootJoint};
+use mcplan_robot::Robot;
 use mcplan_scene::Scene;
 use nalgebra::{DVector, UnitQuaternion};
 
-use super::err;
-use crate::{SimError, SimulationSettings};
+use crate::control::ControllerLaws;
+use crate::{Actuation, SimError, SimulationSettings};
+
+fn err(reason: impl Into<String>) -> SimError {
+    SimError::Build {
+        engine: "mujoco",
+        reason: reason.into(),
+    }
+}
+
+/// A named configuration of the model written as an MJCF `<key>`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MjcfKey {
+    /// The key's name.
+    pub name: String,
+    /// Its time (s), e.g. when the motion reaches it.
+    pub time: f64,
+    /// The configuration `q` in the model's convention (DESIGN.md §2).
+    pub q: DVector<f64>,
+}
+
+/// The robot (with the simulation's collision shapes, masses, armature and the controllers'
+/// joint damping), the scene and `keys` as an MJCF document, the robot placed at `q`.
+pub fn mjcf_document(
+    robot: &Robot,
+    scene: &Scene,
+    q: &DVector<f64>,
+    settings: &SimulationSettings,
+    keys: &[MjcfKey],
+) -> Result<String, SimError> {
+    let damping = joint_damping(robot, settings)?;
+    let shapes = crate::engine::simulated_shapes(robot, settings.collision_geometry);
+    write(&robot.model, &shapes, scene, q, settings, &damping, keys)
+}
+
+/// Each joint's damping in the model (N·m·s/rad): the controller's, which `implicitfast`
+/// then treats implicitly; none with [`Actuation::Explicit`]. Checks the settings and model.
+pub(crate) fn joint_damping(robot: &Robot, settings: &SimulationSettings) -> Result<Vec<f64>, SimError> {
+    settings.validate()?;
+    crate::rapier::check_model(&robot.model)?;
+    let laws = ControllerLaws::new(robot, settings)?;
+    Ok((0..robot.model.joints.len())
+        .map(|j| match settings.actuation {
+            Actuation::Implicit => laws.damping(JointId(j)),
+            Actuation::Explicit => 0.0,
+        })
+        .collect())
+}
+
+/// The names of MuJoCo's `qpos` entries of the written model, in order: for a free-flying
+/// root `root_x, root_y, root_z, root_qw, root_qx, root_qy, root_qz` (MuJoCo's quaternion is
+/// w first), then the joints under their model names in model order (the MJCF's body tree is
+/// the model's, depth first).
+pub fn mjcf_qpos_names(model: &Model) -> Vec<String> {
+    let mut names = Vec::with_capacity(model.nq());
+    if model.root == RootJoint::FreeFlyer {
+        names.extend(["root_x", "root_y", "root_z", "root_qw", "root_qx", "root_qy", "root_qz"].map(String::from));
+    }
+    names.extend(model.joints.iter().map(|j| j.name.clone()));
+    names
+}
+
+/// `q` (DESIGN.md §2: base position, quaternion x y z w, joints) as MuJoCo's `qpos` of the
+/// written model, ordered as [`mjcf_qpos_names`].
+pub fn mjcf_qpos(model: &Model, q: &DVector<f64>) -> Vec<f64> {
+    let mut qpos: Vec<f64> = q.iter().copied().collect();
+    if model.root == RootJoint::FreeFlyer && qpos.len() >= 7 {
+        let w = qpos[6];
+        qpos.copy_within(3..6, 4);
+        qpos[3] = w;
+    }
+    qpos
+}
 
 /// MJCF name of model body `b`.
-pub(super) fn body_name(b: usize) -> String {
+pub(crate) fn body_name(b: usize) -> String {
     format!("body{b}")
 }
 
 /// MJCF name of scene solid `k` (0 the ground, `k + 1` obstacle `k`).
-pub(super) fn solid_name(k: usize) -> String {
+pub(crate) fn solid_name(k: usize) -> String {
     format!("solid{k}")
 }
 
@@ -47,14 +121,22 @@ const ROBOT_GEOM: &str = "contype=\"1\" conaffinity=\"2\" friction=\"0 0.005 0.0
 const MIN_MASS: f64 = 1e-4;
 const MIN_INERTIA: f64 = 1e-8;
 
-pub(super) fn write(
+fn write(
     model: &Model,
     shapes: &[&[CollisionShape]],
     scene: &Scene,
     q: &DVector<f64>,
     settings: &SimulationSettings,
     damping: &[f64],
+    keys: &[MjcfKey],
 ) -> Result<String, SimError> {
+    if q.len() != model.nq() {
+        return Err(err(format!(
+            "configuration has {} entries, the model {}",
+            q.len(),
+            model.nq()
+        )));
+    }
     let mut x = String::new();
     let w = |e: std::fmt::Error| err(e.to_string());
     writeln!(x, "<mujoco model=\"{}\">", model.name.replace('"', "'")).map_err(w)?;
@@ -114,8 +196,40 @@ pub(super) fn write(
     }
     let base = mcplan_model::configuration::base_pose(model, q);
     write_body(&mut x, model, shapes, BodyId(0), &base, settings, damping)?;
-    writeln!(x, "</worldbody>\n</mujoco>").map_err(w)?;
+    writeln!(x, "</worldbody>").map_err(w)?;
+    write_keys(&mut x, model, keys)?;
+    writeln!(x, "</mujoco>").map_err(w)?;
     Ok(x)
+}
+
+/// `<keyframe>` with one `<key>` per configuration (none when `keys` is empty).
+fn write_keys(x: &mut String, model: &Model, keys: &[MjcfKey]) -> Result<(), SimError> {
+    if keys.is_empty() {
+        return Ok(());
+    }
+    let w = |e: std::fmt::Error| err(e.to_string());
+    writeln!(x, "<keyframe>").map_err(w)?;
+    for k in keys {
+        if k.q.len() != model.nq() || !k.q.iter().all(|v| v.is_finite()) || !k.time.is_finite() {
+            return Err(err(format!(
+                "key {:?} has {} entries (the model {}) or a non-finite value",
+                k.name,
+                k.q.len(),
+                model.nq()
+            )));
+        }
+        let qpos: Vec<String> = mjcf_qpos(model, &k.q).iter().map(f64::to_string).collect();
+        writeln!(
+            x,
+            "<key name=\"{}\" time=\"{}\" qpos=\"{}\"/>",
+            k.name.replace(['"', '<', '>', '&'], "_"),
+            k.time,
+            qpos.join(" ")
+        )
+        .map_err(w)?;
+    }
+    writeln!(x, "</keyframe>").map_err(w)?;
+    Ok(())
 }
 
 /// MJCF name of the mesh of collision shape `k` of body `b`.
