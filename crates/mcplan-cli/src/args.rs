@@ -149,6 +149,29 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Rebuild a plan folder's report.html: the self-contained page (no network) that plays the
+    /// planned and, when present, the simulated motion in 3-D with the thesis's plots.
+    Report {
+        /// The plan folder (motion.json required; keyframes.json, transitions.json,
+        /// summary.json, scene.toml and the simulation's files used when present).
+        dir: PathBuf,
+    },
+    /// Export a plan folder's motion for other tools: a MuJoCo model with the key-frames as
+    /// <key>s and the trajectory in qpos order (--mjcf), a ROS 2 JointTrajectory (--ros2).
+    Export {
+        /// The plan folder (holds motion.json; keyframes.json and scene.toml when present).
+        #[arg(long, default_value = ".")]
+        plan: PathBuf,
+        /// Write climb.xml (MJCF: scene, robot, key-frames) and trajectory_qpos.csv here.
+        #[arg(long)]
+        mjcf: Option<PathBuf>,
+        /// Write the trajectory as a trajectory_msgs/msg/JointTrajectory YAML file here.
+        #[arg(long)]
+        ros2: Option<PathBuf>,
+        /// Sampling rate of trajectory_qpos.csv (Hz).
+        #[arg(long, default_value_t = 100.0)]
+        rate: f64,
+    },
     /// Facts about a robot: DOF, mass, heights, contact points, chains and their reach.
     Robot {
         #[command(subcommand)]

@@ -98,6 +98,21 @@ pub fn load_robot_sourced(spec: &str) -> Result<Sourced<Robot>> {
     Ok(Sourced { value, sha256 })
 }
 
+/// The visual shapes of a robot loaded by [`load_robot`] from `spec`: a built-in's compiled-in
+/// meshes, or the `<visual>` elements of the URDF a profile names, meshes read beside it.
+pub fn load_visuals(spec: &str, robot: &Robot) -> Result<Vec<mcplan_model::VisualShape>> {
+    if builtin_sources(spec).is_some() {
+        return Ok(mcplan_robot::builtin_visuals(spec, robot)?);
+    }
+    let path = Path::new(spec);
+    let text = read_text(path)?;
+    let profile = RobotProfile::from_toml(&text).with_context(|| format!("in {}", path.display()))?;
+    let urdf_path = path.parent().unwrap_or(Path::new(".")).join(&profile.urdf);
+    let urdf = read_text(&urdf_path)?;
+    mcplan_model::visual_shapes(&urdf, &robot.model, &mut mesh_loader(&urdf_path))
+        .with_context(|| format!("visuals of {}", urdf_path.display()))
+}
+
 /// Reads the meshes a URDF at `urdf_path` names.
 fn mesh_loader(urdf_path: &Path) -> impl FnMut(&str) -> Result<Vec<u8>, String> {
     let urdf_dir = urdf_path

@@ -584,7 +584,7 @@ pub(crate) fn supported_mass(
 
 /// The world points where a contact touches its surface: the point itself for a point contact,
 /// the polygon's corners (placed by `placement`, the contact frame) for a surface contact.
-pub(crate) fn touch_points<'c>(
+pub fn touch_points<'c>(
     cp: &'c mcplan_robot::ContactPoint,
     placement: &'c Iso3,
     point: Vec3,

@@ -49,6 +49,45 @@ pub fn initial_configuration(robot: &Robot, motion: &Motion) -> Result<DVector<f
     Ok(q)
 }
 
+/// The planned configuration at each of `times`: the joint spline where the motion names a
+/// joint (the others hold their initial value, as in [`simulate`]) and the planned base pose
+/// ([`Motion::base_at`]). For viewers and exports; the 1 kHz loop reads the spline itself.
+pub fn planned_configurations(robot: &Robot, motion: &Motion, times: &[f64]) -> Result<Vec<DVector<f64>>, SimError> {
+    let model = &robot.model;
+    let bad = |reason: String| SimError::Motion {
+        robot: robot.profile.name.clone(),
+        reason,
+    };
+    let initial = initial_configuration(robot, motion)?;
+    let columns: Vec<usize> = motion
+        .trajectory
+        .joint_names
+        .iter()
+        .map(|n| {
+            model
+                .joint_id(n)
+                .map(|j| model.q_index(j))
+                .ok_or_else(|| bad(format!("the motion names unknown joint {n:?}")))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut joints = vec![0.0; columns.len()];
+    let mut out = Vec::with_capacity(times.len());
+    for &t in times {
+        let mut q = initial.clone();
+        motion.trajectory.position_at(t, &mut joints);
+        for (k, &i) in columns.iter().enumerate() {
+            q[i] = joints[k];
+        }
+        let base = motion.base_at(t);
+        let quat = mcplan_model::math::quat_from_xyzw(base.quaternion_xyzw, 1e-6)
+            .ok_or_else(|| bad(format!("the planned base at {t} s is not a unit quaternion")))?;
+        let pose = mcplan_model::math::iso_from_quat(Vec3::from(base.position), &quat);
+        mcplan_model::configuration::set_base_pose(model, &mut q, &pose);
+        out.push(q);
+    }
+    Ok(out)
+}
+
 /// Runs `motion` for `robot` in `scene` with `settings` and reports the outcome.
 ///
 /// The motion's joint spline is the reference at every control tick (exact at any rate);

@@ -72,10 +72,61 @@ fn home_posture_held_for_five_seconds_stands_on_both_feet() {
     assert!(e.to_string().contains("0 force samples"), "{e}");
     assert!(forces.is_empty());
     r.write_contact_forces_csv(&mut forces).unwrap();
-    assert_eq!(
-        String::from_utf8(forces).unwrap().lines().count(),
-        r.series.time.len() + 1
-    );
+    let forces = String::from_utf8(forces).unwrap();
+    assert_eq!(forces.lines().count(), r.series.time.len() + 1);
+    // Read back, the CSVs give the report's configurations and forces exactly.
+    let csv = {
+        let mut c = Vec::new();
+        r.write_configurations_csv(&robot.model, &mut c).unwrap();
+        String::from_utf8(c).unwrap()
+    };
+    let mut again = back.clone();
+    again.read_configurations_csv(&robot.model, &csv).unwrap();
+    again.read_contact_forces_csv(&forces).unwrap();
+    assert_eq!(again.configurations, r.configurations);
+    let used: Vec<usize> = (0..r.contact_forces.names.len())
+        .filter(|&i| r.contact_forces.samples.iter().any(|s| s[i] > 0.0))
+        .collect();
+    assert_eq!(again.contact_forces.names.len(), used.len());
+    for (k, &i) in used.iter().enumerate() {
+        assert_eq!(again.contact_forces.names[k], r.contact_forces.names[i]);
+        for (a, b) in again.contact_forces.samples.iter().zip(&r.contact_forces.samples) {
+            assert_eq!(a[k], b[i]);
+        }
+    }
+    // Malformed files: one line naming the file and the line.
+    let lines: Vec<&str> = csv.lines().collect();
+    let header = lines[0];
+    let short = lines[..lines.len() - 1].join("\n");
+    let mut fields: Vec<&str> = lines[1].split(',').collect();
+    fields[1] = "nan";
+    let not_a_number = csv.replacen(lines[1], &fields.join(","), 1);
+    let shifted = csv.replacen(&format!("\n{}", lines[2]), &format!("\n9{}", lines[2]), 1);
+    let cases = [
+        (String::new(), "line 1"),
+        (csv.replacen("base_x", "x", 1), "line 1"),
+        (short, "rows for the report's"),
+        (format!("{csv}{}\n", lines[1]), "more rows"),
+        (not_a_number, "not a finite number"),
+        (shifted, "where the report has"),
+        (format!("{header}\n0,1\n"), "values for"),
+    ];
+    for (text, expected) in cases {
+        let e = back
+            .clone()
+            .read_configurations_csv(&robot.model, &text)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("simulation_trajectory.csv: line ") && e.contains(expected),
+            "{expected}: {e}"
+        );
+        assert!(!e.contains('\n'), "{e}");
+    }
+    for text in ["", "LFoot,time\n", "time,,x\n"] {
+        let e = back.clone().read_contact_forces_csv(text).unwrap_err().to_string();
+        assert!(e.starts_with("simulation_forces.csv: line 1"), "{e}");
+    }
 }
 
 #[test]

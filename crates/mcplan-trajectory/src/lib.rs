@@ -34,6 +34,7 @@
 
 mod error;
 mod motion;
+mod ros2;
 mod trajectory;
 
 pub use error::TrajectoryError;

@@ -303,6 +303,7 @@ pub fn run(o: &Options) -> Result<String> {
                 model: &robot.model,
             }),
         )?;
+        super::report::write(dir, dir)?;
     }
     let text = if json {
         serde_json::to_string_pretty(&summary)? + "\n"

@@ -2,10 +2,12 @@
 
 mod climb;
 mod detect;
+mod export;
 mod folder;
 mod ik;
 mod kinematics;
 mod plan;
+pub(crate) mod report;
 mod robot;
 mod simulate;
 mod sweep;
@@ -44,6 +46,13 @@ pub fn run(cli: &Cli) -> Result<String> {
         Command::Kinematics { robot, config, frames } => kinematics::run(robot, config, frames),
         Command::Plan { stage } => plan_stage(stage),
         Command::Ik { problem, trace } => ik::run(problem, *trace),
+        Command::Report { dir } => report::run(dir),
+        Command::Export { plan, mjcf, ros2, rate } => export::run(&export::Options {
+            plan,
+            mjcf: mjcf.as_deref(),
+            ros2: ros2.as_deref(),
+            rate: *rate,
+        }),
         Command::Sweep {
             robot,
             scene,

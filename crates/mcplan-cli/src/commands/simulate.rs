@@ -68,6 +68,7 @@ pub fn run(o: &Options) -> Result<String> {
     std::fs::write(&csv_path, csv).with_context(|| format!("cannot write {}", csv_path.display()))?;
     std::fs::write(&forces_path, forces).with_context(|| format!("cannot write {}", forces_path.display()))?;
 
+    let page = super::report::write(o.plan, out)?;
     let mut text = format!("scene: {scene_source}\n");
     text += &report.summary();
     text += &format!(
@@ -77,5 +78,6 @@ pub fn run(o: &Options) -> Result<String> {
         csv_path.display(),
         forces_path.display()
     );
+    text += &format!("wrote {}\n", page.display());
     Ok(text)
 }
