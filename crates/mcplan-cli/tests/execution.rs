@@ -5,6 +5,7 @@
 //! tests run at once, five simulations on two cores, where separate binaries would leave a
 //! core idle in turn.)
 
+mod browser;
 mod util;
 
 use util::Sandbox;
@@ -63,6 +64,10 @@ fn check(scene_name: &str) {
         "{scene_name}: late landings: {:?}",
         r.landing_waits
     );
+    // The shipped climb's report, in a browser (the unsimulated one: tests/report.rs).
+    if scene_name == "thesis_simulation" {
+        browser::check_simulated_report(&out);
+    }
 }
 
 /// The three heights run at once: three simulations on two cores take less wall time than the

@@ -70,7 +70,8 @@ fn the_report_of_a_plan_without_simulation_plays_the_plan_in_a_browser() {
     let chromium = browser::Chromium::start();
     let (tab, errors) = chromium.open(&page);
     let load = browser::wait_ready(&tab, &errors, Duration::from_secs(5));
-    eprintln!("ready after {load:?}");
+    let (paint, frame) = browser::paint_times(&tab);
+    eprintln!("ready after {load:?}; first contentful paint {paint:.0} ms, first 3-D frame {frame:.0} ms");
     assert_eq!(
         browser::eval(
             &tab,
@@ -258,10 +259,15 @@ fn export_writes_the_keyframes_as_mjcf_keys_and_the_trajectory_for_mujoco_and_ro
             let at = names.iter().position(|n| *n == name.name).unwrap();
             assert_eq!(qpos[at], q[model.q_index(mcplan_model::JointId(j))], "{}", name.name);
         }
+        // The base: position, then the quaternion w first (normalised by to_q).
         let base = k.configuration.base.as_ref().unwrap();
-        assert_eq!(&qpos[..3], &base.position[..]);
         let [x, y, z, w] = base.quaternion_xyzw;
-        assert_eq!(&qpos[3..7], &[w, x, y, z]);
+        let expected = [base.position[0], base.position[1], base.position[2], w, x, y, z];
+        assert!(
+            qpos[..7].iter().zip(expected).all(|(a, b)| (a - b).abs() < 1e-12),
+            "{:?}",
+            &qpos[..7]
+        );
     }
     // trajectory_qpos.csv: time then qpos by name, at 100 Hz, the first row the start.
     let csv = read(&mj, "trajectory_qpos.csv");

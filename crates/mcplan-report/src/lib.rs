@@ -10,14 +10,14 @@
 //! Forward kinematics runs in the page from the URDF's joint tree ([`RobotData`]), on
 //! configurations sampled at [`ReportSettings::rate_hz`].
 
-mod data;
+pub mod data;
 mod encode;
-mod mesh;
+pub mod mesh;
 mod page;
 mod playback;
 mod plots;
 
-pub use data::{ReportData, report_data};
+pub use data::{ReportData, RobotData, report_data};
 pub use encode::{Packed, base64};
 pub use page::{THREE_FILES, render};
 pub use plots::PlotKind;
@@ -28,8 +28,6 @@ use mcplan_robot::Robot;
 use mcplan_scene::Scene;
 use mcplan_sim::SimulationReport;
 use mcplan_trajectory::Motion;
-
-pub use data::RobotData;
 
 /// Why a report could not be made. Messages are one line, lower case.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -127,6 +127,16 @@ pub fn wait_ready(tab: &Tab, errors: &Errors, limit: Duration) -> Duration {
     }
 }
 
+/// The page's first contentful paint and first 3-D frame (ms after navigation started).
+pub fn paint_times(tab: &Tab) -> (f64, f64) {
+    let v = eval_json(
+        tab,
+        "[performance.getEntriesByName('first-contentful-paint')[0]?.startTime ?? -1,
+          performance.getEntriesByName('mcplan-first-frame')[0]?.startTime ?? -1]",
+    );
+    (v[0].as_f64().unwrap(), v[1].as_f64().unwrap())
+}
+
 /// A PNG of the page.
 pub fn screenshot(tab: &Tab) -> Vec<u8> {
     tab.capture_screenshot(CaptureScreenshotFormatOption::Png, None, None, true)
@@ -195,4 +205,110 @@ pub fn plot_series(tab: &Tab, id: &str) -> Vec<(String, Vec<f64>, Vec<Option<f64
 /// The `f32` the page stores of `v` (NaN as `None`).
 pub fn as_f32(v: f64) -> Option<f64> {
     (!v.is_nan()).then_some(v as f32 as f64)
+}
+
+/// The `f32`s of `values`, as the page stores them.
+fn stored(values: &[f64]) -> Vec<Option<f64>> {
+    values.iter().map(|&v| as_f32(v)).collect()
+}
+
+/// The simulated climb's report: it loads, both robots are drawn, and the simulation's plots
+/// hold the numbers of `simulation.json` and `simulation_forces.csv`. With
+/// `MCPLAN_SCREENSHOTS=DIR`, writes screenshots at three key-frames there (`docs/` has them).
+pub fn check_simulated_report(dir: &Path) {
+    let chromium = Chromium::start();
+    let (tab, errors) = chromium.open(&dir.join("report.html"));
+    let load = wait_ready(&tab, &errors, Duration::from_secs(5));
+    let (paint, frame) = paint_times(&tab);
+    eprintln!(
+        "simulated report ready after {load:?}; first contentful paint {paint:.0} ms, first 3-D frame {frame:.0} ms"
+    );
+    assert_eq!(eval(&tab, "String(!!window.mcplan.renderer.getContext())"), "true");
+    assert_eq!(
+        eval(&tab, "String(!!window.mcplan.scene.getObjectByName('simulated'))"),
+        "true"
+    );
+    let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
+    let r: mcplan_sim::SimulationReport = serde_json::from_str(&read("simulation.json")).unwrap();
+    let margins = plot_series(&tab, "com_margin");
+    let none_as_nan = |v: &[Option<f64>]| v.iter().map(|m| m.unwrap_or(f64::NAN)).collect::<Vec<_>>();
+    assert_eq!(margins[1].1, r.series.time);
+    assert_eq!(margins[1].2, stored(&none_as_nan(&r.series.com_margin)));
+    assert_eq!(margins[2].2, stored(&none_as_nan(&r.series.planned_com_margin)));
+    // Forces: the CSV's columns.
+    let csv = read("simulation_forces.csv");
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let forces = plot_series(&tab, "forces");
+    assert_eq!(forces.len(), header.len() - 1);
+    for (k, (name, x, y)) in forces.iter().enumerate() {
+        assert_eq!(name, header[k + 1]);
+        let column: Vec<f64> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(k + 1).unwrap().parse().unwrap())
+            .collect();
+        assert_eq!(x, &r.series.time);
+        assert_eq!(y, &stored(&column), "{name}");
+    }
+    // The timeline: planned phases and touching intervals of simulation.json.
+    let gantt = eval_json(&tab, "window.mcplan.plot('contacts')");
+    let rows: Vec<String> = serde_json::from_value(gantt["rows"].clone()).unwrap();
+    let bars = |state: &str| -> Vec<(String, f64, f64)> {
+        gantt["intervals"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|i| i["state"] == state)
+            .map(|i| {
+                (
+                    rows[i["row"].as_u64().unwrap() as usize].clone(),
+                    i["start"].as_f64().unwrap(),
+                    i["end"].as_f64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let planned: Vec<_> = r
+        .planned_phases
+        .iter()
+        .map(|p| (p.contact.clone(), p.start, p.end))
+        .collect();
+    let touching: Vec<_> = r
+        .contacts
+        .iter()
+        .flat_map(|c| c.intervals.iter().map(|i| (c.contact.clone(), i[0], i[1])))
+        .collect();
+    assert_eq!((bars("planned"), bars("touching")), (planned, touching));
+    assert_eq!(bars("lost").len(), r.contact_losses.len());
+    // Tracking and torques per joint.
+    let tracking = eval_json(&tab, "window.mcplan.plot('tracking')");
+    let rms: Vec<f64> = serde_json::from_value(tracking["bars"][0]["values"].clone()).unwrap();
+    assert_eq!(rms, r.tracking.iter().map(|t| t.rms).collect::<Vec<_>>());
+    let torques = eval_json(&tab, "window.mcplan.plot('torques')");
+    let peaks: Vec<f64> = serde_json::from_value(torques["bars"][0]["values"].clone()).unwrap();
+    assert_eq!(peaks, r.peak_torques.iter().map(|t| t.peak).collect::<Vec<_>>());
+    // Both robots move.
+    let moved = changed_pixels(&tab, 60.0, 300.0, true);
+    assert!(moved > 2000, "{moved} pixels changed");
+    if let Some(out) = std::env::var_os("MCPLAN_SCREENSHOTS") {
+        let keyframes: Vec<(usize, f64)> =
+            serde_json::from_value::<Vec<serde_json::Value>>(eval_json(&tab, "window.mcplan.keyframes"))
+                .unwrap()
+                .iter()
+                .map(|k| (k["state"].as_u64().unwrap() as usize, k["time"].as_f64().unwrap()))
+                .collect();
+        let n = keyframes.len();
+        for &(state, t) in [keyframes[1], keyframes[n / 2], keyframes[n - 1]].iter() {
+            eval(
+                &tab,
+                &format!("(window.mcplan.setTime({t}), window.mcplan.render(), '')"),
+            );
+            std::thread::sleep(Duration::from_millis(300));
+            let path = Path::new(&out).join(format!("report_state{state}.png"));
+            std::fs::write(&path, screenshot(&tab)).unwrap();
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    let seen = errors.lock().unwrap().clone();
+    assert!(seen.is_empty(), "{seen:?}");
 }

@@ -124,7 +124,8 @@ function buildRobot(name, material) {
     frame.name = "contact:" + c.name;
     place(frame, c.origin);
     const marker = new THREE.Mesh(markerGeometry, new THREE.MeshBasicMaterial({ color: COLORS.idle }));
-    marker.scale.setScalar(Math.max(c.radius, 0.012) * 1.15);
+    marker.userData.size = Math.max(c.radius, 0.012) * 1.15;
+    marker.scale.setScalar(marker.userData.size);
     marker.renderOrder = 2;
     frame.add(marker);
     bodies[c.body].add(frame);
@@ -280,12 +281,16 @@ function contactState(name, t) {
   return touching ? "unplanned" : "idle";
 }
 
+// A marker in its state's colour, full size unless idle.
+function mark(marker, state) {
+  marker.material.color.copy(COLORS[state]);
+  marker.scale.setScalar(marker.userData.size * (state === "idle" ? 0.35 : 1));
+}
+
 function colourContacts(tPlan, t) {
   for (const c of data.robot.contacts) {
-    const m = plannedRobot.contacts[c.name].marker;
-    const support = plannedAt(data.phases, c.name, tPlan);
-    m.material.color.copy(support ? COLORS.planned : COLORS.idle);
-    if (simulatedRobot) simulatedRobot.contacts[c.name].marker.material.color.copy(COLORS[contactState(c.name, t)]);
+    mark(plannedRobot.contacts[c.name].marker, plannedAt(data.phases, c.name, tPlan) ? "planned" : "idle");
+    if (simulatedRobot) mark(simulatedRobot.contacts[c.name].marker, contactState(c.name, t));
   }
 }
 
@@ -334,7 +339,7 @@ if (data.scene.obstacles.length > 0) {
   focus.set(o.center[0] / 2, o.center[1] / 2, ground + 0.45);
 }
 function setCamera(view) {
-  const offsets = { side: [0.2, -3.2, 0.6], front: [3.2, -0.4, 0.7], top: [0.0, -0.01, 3.6] };
+  const offsets = { side: [0.1, -2.4, 0.45], front: [2.6, -0.5, 0.6], top: [0.0, -0.01, 2.8] };
   const o = offsets[view] || offsets.side;
   camera.position.set(focus.x + o[0], focus.y + o[1], focus.z + o[2]);
   controls.target.copy(focus);
