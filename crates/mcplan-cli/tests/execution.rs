@@ -10,7 +10,8 @@ mod util;
 
 use util::Sandbox;
 
-fn check(scene_name: &str) {
+/// Climbs `scene_name` into a plan folder (`plan` in the returned sandbox) and checks it.
+fn check(scene_name: &str) -> Sandbox {
     let s = Sandbox::new();
     let out = s.path("plan");
     let run = s.run(&["climb", "--json", "--scene", scene_name, "--out", out.to_str().unwrap()]);
@@ -64,10 +65,7 @@ fn check(scene_name: &str) {
         "{scene_name}: late landings: {:?}",
         r.landing_waits
     );
-    // The shipped climb's report, in a browser (the unsimulated one: tests/report.rs).
-    if scene_name == "thesis_simulation" {
-        browser::check_simulated_report(&out);
-    }
+    s
 }
 
 /// The three heights run at once: three simulations on two cores take less wall time than the
@@ -75,23 +73,31 @@ fn check(scene_name: &str) {
 #[test]
 fn the_thesis_climb_executes_in_simulation_at_0_25_0_275_and_0_31_m() {
     let scenes = ["experiment_025", "thesis_simulation", "experiment_031"];
-    let failures: Vec<String> = std::thread::scope(|scope| {
+    let mut failures = Vec::new();
+    let mut shipped = None;
+    std::thread::scope(|scope| {
         let runs: Vec<_> = scenes.iter().map(|&scene| scope.spawn(move || check(scene))).collect();
-        runs.into_iter()
-            .zip(scenes)
-            .filter_map(|(run, scene)| {
-                run.join().err().map(|panic| {
+        for (run, scene) in runs.into_iter().zip(scenes) {
+            match run.join() {
+                Ok(sandbox) if scene == "thesis_simulation" => shipped = Some(sandbox),
+                Ok(_) => {}
+                Err(panic) => {
                     let message = panic
                         .downcast_ref::<String>()
                         .cloned()
                         .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
                         .unwrap_or_default();
-                    format!("{scene}: {message}")
-                })
-            })
-            .collect()
+                    failures.push(format!("{scene}: {message}"));
+                }
+            }
+        }
     });
     assert!(failures.is_empty(), "{failures:#?}");
+    // The shipped climb's report in a browser, once the simulations no longer load the cores
+    // (the unsimulated report: tests/report.rs).
+    if let Some(s) = shipped {
+        browser::check_simulated_report(&s.path("plan"));
+    }
 }
 
 /// `mcplan sweep`: a box 5 cm higher than planned is reported honestly, whatever happens.

@@ -168,6 +168,9 @@ fn check_plan_plots(tab: &headless_chrome::Tab, dir: &Path, motion: &Motion) {
     assert_eq!(bars, phases);
 }
 
+/// A plan folder (`nowhere`: none), the file broken and its text, and what the error says.
+type Case<'a> = (&'a str, Option<(&'a str, &'a str)>, &'a str);
+
 #[test]
 fn report_rebuilds_the_same_page_and_refuses_bad_folders_with_one_line() {
     let dir = plan_folder();
@@ -188,7 +191,7 @@ fn report_rebuilds_the_same_page_and_refuses_bad_folders_with_one_line() {
     s.run(&["report", copy.to_str().unwrap()]).ok();
     // Broken: one line naming the file, nothing written.
     let missing = s.path("nowhere");
-    let cases: Vec<(&str, Option<(&str, &str)>, &str)> = vec![
+    let cases: Vec<Case> = vec![
         ("nowhere", None, "does not exist"),
         ("copy", Some(("motion.json", "{")), "motion.json is not a valid motion"),
         ("copy", Some(("keyframes.json", "[1, 2]")), "keyframes.json"),

@@ -111,18 +111,28 @@ pub fn eval_json(tab: &Tab, expression: &str) -> serde_json::Value {
     serde_json::from_str(&eval(tab, &format!("JSON.stringify({expression})"))).unwrap()
 }
 
-/// Waits for the page's first rendered frame (`window.mcplan.ready`) and returns how long the
-/// load took; fails after `limit`.
+/// Waits for the page's first rendered frame (`window.mcplan.ready`) and returns when it came,
+/// after navigation started (the page's own clock); fails if that is later than `limit`.
 pub fn wait_ready(tab: &Tab, errors: &Errors, limit: Duration) -> Duration {
     let start = Instant::now();
     loop {
         let ready = eval(tab, "String(!!(window.mcplan && window.mcplan.ready))") == "true";
-        if ready {
-            return start.elapsed();
-        }
         let seen = errors.lock().unwrap().clone();
         assert!(seen.is_empty(), "errors while loading: {seen:?}");
-        assert!(start.elapsed() < limit, "the report was not ready within {limit:?}");
+        if ready {
+            let (_, frame) = paint_times(tab);
+            let at = Duration::from_secs_f64(frame / 1e3);
+            assert!(
+                at < limit,
+                "the report's first frame came {at:?} after navigation, the limit is {limit:?}"
+            );
+            return at;
+        }
+        assert!(
+            start.elapsed() < 4 * limit,
+            "the report was not ready within {:?}",
+            4 * limit
+        );
         std::thread::sleep(Duration::from_millis(50));
     }
 }
