@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::Duration;
 
+use mcplan_robot::ModelConfiguration;
 use mcplan_trajectory::Motion;
 use util::Sandbox;
 

@@ -1,9 +1,7 @@
 //! Report generation for the shipped climb (COMAN-23, the thesis's 0.275 m box, 392 s of
 //! motion), without simulation: `cargo bench -p mcplan-report`.
 
-use mcplan_plan::{
-    KeyFramePlanner, KeyFrameSettings, MotionPlanner, MotionSettings, ValidationSettings, retarget, validate,
-};
+use mcplan_plan::{PlanSettings, PlanningContext, Workspace};
 use mcplan_report::{ReportInputs, ReportSettings, render};
 
 fn main() {
@@ -16,25 +14,18 @@ fn render_the_shipped_climb(bencher: divan::Bencher) {
     let visuals = mcplan_robot::builtin_visuals("coman", &robot).unwrap();
     let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
     let demo = mcplan_plan::ContactSequence::from_toml(include_str!("../../../demos/climb_box.toml")).unwrap();
-    let sequence = retarget(&demo, &robot, &scene).unwrap();
-    let keyframes = KeyFramePlanner::new(&robot, &scene, KeyFrameSettings::default())
-        .unwrap()
-        .plan(&sequence)
-        .unwrap();
-    let plan = MotionPlanner::new(&robot, &scene, MotionSettings::default())
-        .unwrap()
-        .plan(&keyframes)
-        .unwrap();
-    let validation = validate(&robot, &scene, &plan.motion, &ValidationSettings::default()).unwrap();
+    let ctx = PlanningContext::new(&robot, &scene).unwrap();
+    let mut ws = Workspace::new(&robot.model);
+    let plan = mcplan_plan::plan(&ctx, &mut ws, &demo, &PlanSettings::default()).unwrap();
     let inputs = ReportInputs {
         title: "bench",
         robot: &robot,
         visuals: &visuals,
         scene: &scene,
-        motion: &plan.motion,
-        keyframes: Some(&keyframes),
-        transitions: Some(&plan.transitions),
-        validation: Some(&validation),
+        motion: &plan.motion.motion,
+        keyframes: Some(&plan.keyframes),
+        transitions: Some(&plan.motion.transitions),
+        validation: Some(&plan.validation),
         simulation: None,
     };
     let settings = ReportSettings::default();

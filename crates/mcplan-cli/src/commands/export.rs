@@ -16,6 +16,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use mcplan_plan::KeyFrameStatus;
+use mcplan_robot::ModelConfiguration;
 use mcplan_sim::{MjcfKey, SimulationSettings, mjcf_document, mjcf_qpos, mjcf_qpos_names};
 use mcplan_trajectory::WaypointKind;
 
