@@ -67,6 +67,9 @@ impl Chromium {
     /// Opens `page` in a new tab, collecting errors from before the load on.
     pub fn open(&self, page: &Path) -> (Arc<Tab>, Errors) {
         let tab = self.browser.new_tab().unwrap();
+        // Loading is timed by the page's own clock (`wait_ready`); the protocol's waits only
+        // need to outlast a busy machine (20 s by default; the simulated report is 13 MB).
+        tab.set_default_timeout(Duration::from_secs(120));
         let errors: Errors = Arc::default();
         let sink = errors.clone();
         tab.enable_log().unwrap();
