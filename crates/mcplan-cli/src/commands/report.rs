@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use mcplan_plan::{KeyFrames, Transition, ValidationReport};
+use mcplan_plan::{KeyFrames, Transition, TransitionsFile, ValidationReport};
 use mcplan_robot::Robot;
 use mcplan_scene::Scene;
 use mcplan_sim::{CONFIGURATIONS_CSV, FORCES_CSV, SimulationReport};
@@ -74,7 +74,7 @@ impl PlanFolder {
             crate::io::load_scene(super::simulate::DEFAULT_SCENE)?
         };
         let keyframes = optional_json(plan, "keyframes.json")?;
-        let transitions = optional_json(plan, "transitions.json")?;
+        let transitions = optional_json::<TransitionsFile>(plan, "transitions.json")?.map(|f| f.transitions);
         let validation = optional_json::<Summary>(plan, "summary.json")?.map(|s| s.validation);
         let simulation = match results {
             Some(dir) => read_simulation(dir, &robot)?,

@@ -7,9 +7,13 @@ import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 const data = JSON.parse(document.getElementById("mcplan-data").textContent);
 
 function decode(p) {
-  const s = atob(p.data);
-  const bytes = new Uint8Array(s.length);
-  for (let i = 0; i < s.length; i++) bytes[i] = s.charCodeAt(i);
+  let bytes;
+  if (Uint8Array.fromBase64) bytes = Uint8Array.fromBase64(p.data);
+  else {
+    const s = atob(p.data);
+    bytes = new Uint8Array(s.length);
+    for (let i = 0; i < s.length; i++) bytes[i] = s.charCodeAt(i);
+  }
   const kind = { f64: Float64Array, f32: Float32Array, u16: Uint16Array, u32: Uint32Array }[p.dtype];
   return new kind(bytes.buffer, 0, p.len);
 }
@@ -644,6 +648,10 @@ window.mcplan = {
 };
 resize();
 setCamera("side");
-for (const v of plotViews) v.draw();
-setTime(0);
+// A link to a time: report.html#t=SECONDS (and &view=side|front|top).
+const hash = new URLSearchParams(location.hash.slice(1));
+if (hash.get("view")) setCamera(hash.get("view"));
+setTime(Number(hash.get("t")) || 0);
 requestAnimationFrame(frame);
+// The plots after the first 3-D frame: the robot is what a reader looks at first.
+requestAnimationFrame(() => setTimeout(() => { for (const v of plotViews) v.draw(); setTime(state.time); }, 0));
