@@ -17,8 +17,14 @@ fn malformed_sweeps_are_one_line_errors() {
         (vec!["sweep", "--scene", "moon"], "moon"),
         (vec!["sweep", "--start-offsets=0.5"], "start-offsets"),
         // Negative lists as written (not only with `=`): parsed, then the height is refused.
-        (vec!["sweep", "--box-offsets", "-0.03,0.03", "--heights", "-0.2"], "height"),
-        (vec!["sweep", "--start-offsets", "-0.05", "--heights", "-0.2,0.3"], "height"),
+        (
+            vec!["sweep", "--box-offsets", "-0.03,0.03", "--heights", "-0.2"],
+            "height",
+        ),
+        (
+            vec!["sweep", "--start-offsets", "-0.05", "--heights", "-0.2,0.3"],
+            "height",
+        ),
     ] {
         let run = s.run(&args);
         let line = run.error_line().to_string();

@@ -71,7 +71,7 @@ impl PlanFolder {
             Scene::from_toml(&crate::io::read_text(&scene_path)?)
                 .with_context(|| format!("{}", scene_path.display()))?
         } else {
-            crate::io::load_scene(super::simulate::DEFAULT_SCENE)?
+            crate::io::load_scene(super::folder::DEFAULT_SCENE)?
         };
         let keyframes = optional_json(plan, "keyframes.json")?;
         let transitions = optional_json::<TransitionsFile>(plan, "transitions.json")?.map(|f| f.transitions);
