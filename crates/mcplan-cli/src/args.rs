@@ -157,7 +157,7 @@ pub enum Command {
         dir: PathBuf,
     },
     /// Export a plan folder's motion for other tools: a MuJoCo model with the key-frames as
-    /// <key>s and the trajectory in qpos order (--mjcf), a ROS 2 JointTrajectory (--ros2).
+    /// `<key>`s and the trajectory in qpos order (--mjcf), a ROS 2 JointTrajectory (--ros2).
     Export {
         /// The plan folder (holds motion.json; keyframes.json and scene.toml when present).
         #[arg(long, default_value = ".")]

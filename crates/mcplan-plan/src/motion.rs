@@ -240,8 +240,9 @@ struct Posture {
     supports: Vec<HeldContact>,
 }
 
-/// The transitions file (`transitions.json`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The transitions file (`transitions.json`). Files written before the format version were
+/// the bare array of transitions; they read as version 1.0.
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TransitionsFile {
     /// The format version.
     #[serde(default)]
@@ -252,6 +253,30 @@ pub struct TransitionsFile {
 
 /// The format version of `transitions.json`.
 pub type TransitionsFormat = mcplan_model::math::FormatVersion<1, 0>;
+
+impl<'de> Deserialize<'de> for TransitionsFile {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Versioned {
+            #[serde(default)]
+            schema_version: TransitionsFormat,
+            transitions: Vec<Transition>,
+        }
+        let value = serde_json::Value::deserialize(d)?;
+        let file = if value.is_array() {
+            Versioned {
+                schema_version: TransitionsFormat::CURRENT,
+                transitions: serde_json::from_value(value).map_err(serde::de::Error::custom)?,
+            }
+        } else {
+            serde_json::from_value(value).map_err(serde::de::Error::custom)?
+        };
+        Ok(Self {
+            schema_version: file.schema_version,
+            transitions: file.transitions,
+        })
+    }
+}
 
 /// The motion stage's IK settings: supports that cannot be held reject the posture (and split
 /// the control point), so the IK need not re-solve with them demoted.

@@ -161,3 +161,18 @@ fn bad_values_are_named_and_refused_by_the_stages() {
         }
     }
 }
+
+/// `transitions.json` as written before the format version (a bare array) reads as 1.0; a
+/// file of another major version is refused by name.
+#[test]
+fn transitions_files_of_every_1_x_form_read() {
+    use mcplan_plan::TransitionsFile;
+    let bare: TransitionsFile = serde_json::from_str("[]").unwrap();
+    let versioned: TransitionsFile = serde_json::from_str(r#"{"schema_version": "1.0", "transitions": []}"#).unwrap();
+    assert_eq!(bare, versioned);
+    let newer: TransitionsFile =
+        serde_json::from_str(r#"{"schema_version": "1.3", "transitions": [], "added_later": 1}"#).unwrap();
+    assert_eq!(newer, bare);
+    let e = serde_json::from_str::<TransitionsFile>(r#"{"schema_version": "2.0", "transitions": []}"#).unwrap_err();
+    assert!(e.to_string().contains("schema_version 2.0 is not readable"), "{e}");
+}

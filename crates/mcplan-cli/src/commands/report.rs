@@ -1,5 +1,5 @@
 //! `mcplan report DIR`: (re)builds a plan folder's `report.html` from its artifacts, read
-//! through their types. `climb --out` and `simulate` call [`write`] after writing theirs.
+//! through their types. `climb --out` and `simulate` call [`write()`] after writing theirs.
 //!
 //! Only `motion.json` is required. `keyframes.json`, `transitions.json`, `summary.json` (its
 //! validation), `scene.toml` and the simulation (`simulation.json` with
