@@ -20,6 +20,6 @@ pub use builtin::{BUILTIN_ROBOTS, builtin, builtin_sources};
 pub use configuration::{BasePose, Configuration, ModelConfiguration, QUATERNION_TOLERANCE};
 pub use error::RobotError;
 pub use profile::{
-    ChainSpec, CollisionRepresentation, ContactKind, ContactPointSpec, HomePosture, Landmarks, RobotProfile,
+    ChainKind, ChainSpec, CollisionRepresentation, ContactKind, ContactPointSpec, HomePosture, Landmarks, RobotProfile,
 };
 pub use robot::{CONTACT_FRAME_PREFIX, Chain, ContactId, ContactPoint, Robot};

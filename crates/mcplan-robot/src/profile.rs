@@ -109,12 +109,25 @@ pub struct ContactPointSpec {
     pub vertices: Vec<[f64; 3]>,
 }
 
+/// What a kinematic chain is, for the roles that depend on it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChainKind {
+    /// An arm: its supports are hands and forearms.
+    Arm,
+    /// A leg: it ends in a sole.
+    Leg,
+}
+
 /// A kinematic chain of the profile.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChainSpec {
     /// Name (`left_arm` …).
     pub name: String,
+    /// What the chain is (`arm`, `leg`): the simulator releases the ankles once an arm
+    /// supports, and the legs' reach scales a demonstration to the robot.
+    pub kind: ChainKind,
     /// Its joints, root to tip.
     pub joints: Vec<String>,
     /// Its contact points, nearest the root first.

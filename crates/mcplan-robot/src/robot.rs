@@ -10,7 +10,7 @@ use nalgebra::{DVector, Rotation3};
 use std::sync::Arc;
 
 use crate::error::RobotError;
-use crate::profile::{CollisionRepresentation, ContactKind, RobotProfile};
+use crate::profile::{ChainKind, CollisionRepresentation, ContactKind, RobotProfile};
 
 /// Prefix of the model frames that contact points add (`contact:LHand`).
 pub const CONTACT_FRAME_PREFIX: &str = "contact:";
@@ -42,6 +42,8 @@ pub struct ContactPoint {
 pub struct Chain {
     /// Name (`left_arm` …).
     pub name: String,
+    /// Arm or leg.
+    pub kind: ChainKind,
     /// Joints, root to tip.
     pub joints: Vec<JointId>,
     /// Contact points on the chain.
@@ -191,6 +193,7 @@ impl Robot {
             let supported_mass_frame = frame(&model, &ch.supported_mass_frame, &what)?;
             chains.push(Chain {
                 name: ch.name.clone(),
+                kind: ch.kind,
                 joints,
                 contacts: chain_contacts,
                 supported_mass_frame,

@@ -2,7 +2,7 @@
 
 use mcplan_model::configuration::neutral;
 use mcplan_model::{Data, forward_kinematics};
-use mcplan_robot::{ContactKind, Robot, RobotProfile, builtin, builtin_sources};
+use mcplan_robot::{ChainKind, ContactKind, Robot, RobotProfile, builtin, builtin_sources};
 
 #[test]
 fn both_builtins_load_with_all_contacts_and_chains() {
@@ -12,9 +12,18 @@ fn both_builtins_load_with_all_contacts_and_chains() {
         for c in ["LHand", "RHand", "LElbow", "RElbow", "LKnee", "RKnee", "LFoot", "RFoot"] {
             assert!(r.contact_id(c).is_some(), "{name} lacks {c}");
         }
-        for ch in ["left_arm", "right_arm", "left_leg", "right_leg"] {
-            assert!(r.chain(ch).is_some(), "{name} lacks {ch}");
+        for (ch, kind) in [
+            ("left_arm", ChainKind::Arm),
+            ("right_arm", ChainKind::Arm),
+            ("left_leg", ChainKind::Leg),
+            ("right_leg", ChainKind::Leg),
+        ] {
+            assert_eq!(r.chain(ch).map(|c| c.kind), Some(kind), "{name}: {ch}");
         }
+        // The hands are on arms, the soles on legs.
+        let kind_of = |c: &str| r.chain_of(r.contact_id(c).unwrap()).map(|ch| ch.kind);
+        assert_eq!(kind_of("LHand"), Some(ChainKind::Arm));
+        assert_eq!(kind_of("RFoot"), Some(ChainKind::Leg));
         assert_eq!(r.contact(r.contact_id("LFoot").unwrap()).kind, ContactKind::Surface);
         assert_eq!(r.impedance_joints.len(), 6);
         assert_eq!(r.self_positioning_joints.len(), 4);
@@ -233,6 +242,17 @@ fn malformed_profiles_are_clear_errors() {
         "{e}"
     );
     assert!(e.to_string().contains("(line 9)"), "{e}");
+    // A chain kind that is neither arm nor leg, and one left out.
+    let e = coman_profile_with(|p| p.replacen("kind = \"arm\"", "kind = \"tentacle\"", 1)).unwrap_err();
+    let (profile, _) = builtin_sources("coman").unwrap();
+    let line = 1 + profile.lines().position(|l| l == "kind = \"arm\"").unwrap();
+    assert_eq!(
+        e.to_string(),
+        format!("robot profile: unknown variant `tentacle`, expected `arm` or `leg` (line {line})")
+    );
+    let e = coman_profile_with(|p| p.replacen("kind = \"leg\"\n", "", 1)).unwrap_err();
+    assert!(e.to_string().contains("missing field `kind`"), "{e}");
+    assert!(!e.to_string().contains('\n'), "{e}");
     let e = coman_profile_with(|p| format!("{p}\nextra = 1\n")).unwrap_err();
     assert!(e.to_string().contains("unknown field"), "{e}");
     let e = coman_profile_with(|p| p.replace("vertices = [[0.13, 0.05, 0.0], [-0.07, 0.05, 0.0], [-0.07, -0.05, 0.0], [0.13, -0.05, 0.0]]\n\n[[contacts]]\nname = \"RFoot\"", "vertices = [[0.13, 0.05, 0.0]]\n\n[[contacts]]\nname = \"RFoot\"")).unwrap_err();

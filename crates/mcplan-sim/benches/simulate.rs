@@ -29,9 +29,9 @@ fn hold_home_10s(bencher: Bencher) {
     };
     let scene = flat();
     bencher.bench_local(|| {
-        let r = simulate(&robot, &scene, &motion, &settings).unwrap();
+        let (r, timings) = simulate(&robot, &scene, &motion, &settings).unwrap();
         assert!(r.fell.is_none());
-        r.real_time_factor
+        timings.real_time_factor
     });
 }
 
@@ -43,9 +43,9 @@ fn crouch_and_return(bencher: Bencher) {
     let settings = SimulationSettings::default();
     let scene = flat();
     bencher.bench_local(|| {
-        let r = simulate(&robot, &scene, &motion, &settings).unwrap();
+        let (r, timings) = simulate(&robot, &scene, &motion, &settings).unwrap();
         assert!(r.fell.is_none());
-        r.real_time_factor
+        timings.real_time_factor
     });
 }
 
@@ -61,9 +61,9 @@ fn crouch_and_return_mujoco(bencher: Bencher) {
     };
     let scene = flat();
     bencher.bench_local(|| {
-        let r = simulate(&robot, &scene, &motion, &settings).unwrap();
+        let (r, timings) = simulate(&robot, &scene, &motion, &settings).unwrap();
         assert!(r.fell.is_none());
-        r.real_time_factor
+        timings.real_time_factor
     });
 }
 
@@ -80,8 +80,8 @@ fn hold_home_10s_mujoco(bencher: Bencher) {
     };
     let scene = flat();
     bencher.bench_local(|| {
-        let r = simulate(&robot, &scene, &motion, &settings).unwrap();
+        let (r, timings) = simulate(&robot, &scene, &motion, &settings).unwrap();
         assert!(r.fell.is_none());
-        r.real_time_factor
+        timings.real_time_factor
     });
 }

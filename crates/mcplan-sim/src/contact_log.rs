@@ -3,7 +3,6 @@
 
 use std::collections::BTreeMap;
 
-use mcplan_model::BodyId;
 use mcplan_model::math::Iso3;
 use mcplan_model::math::Vec3;
 use mcplan_robot::Robot;
@@ -11,7 +10,8 @@ use mcplan_scene::Scene;
 use mcplan_trajectory::SupportInterval;
 use serde::{Deserialize, Serialize};
 
-use crate::engine::EngineContact;
+use crate::engine::{EngineContact, Solid};
+use crate::sensed::SensedContacts;
 
 /// A contact point or link and a surface, with the intervals they touched.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -63,8 +63,19 @@ pub(crate) struct ContactNamer {
     /// Per body: the contact points on it (name index, frame origin in the body frame).
     per_body: Vec<Vec<(usize, Vec3)>>,
     names: Vec<String>,
-    /// Per solid: ground name, or obstacle (top name, side name, top height).
-    solids: Vec<(String, String, f64)>,
+    /// Per solid (in [`Solid::index`] order): its top's name, then its side's (the ground's
+    /// twice).
+    surfaces: Vec<String>,
+    /// Per solid: the height of its top (the ground's infinite: all of it is top).
+    tops: Vec<f64>,
+}
+
+/// An engine contact named: a contact point (or link, past the contact points: see
+/// [`ContactNamer::names`]) and a surface, both indices into the namer's tables.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) struct NamedContact {
+    pub(crate) contact: usize,
+    pub(crate) surface: usize,
 }
 
 /// Points within this of an obstacle's top height touch its top (m).
@@ -92,19 +103,22 @@ impl ContactNamer {
             }
         }
         let ground = scene.ground_surface().name;
-        let mut solids = vec![(ground.clone(), ground, f64::INFINITY)];
+        let mut surfaces = vec![ground.clone(), ground];
+        let mut tops = vec![f64::INFINITY];
         for o in &scene.obstacles {
-            solids.push((o.top().name, format!("{}.side", o.name), o.top_height()));
+            surfaces.extend([o.top().name, format!("{}.side", o.name)]);
+            tops.push(o.top_height());
         }
         Self {
             per_body,
             names,
-            solids,
+            surfaces,
+            tops,
         }
     }
 
-    /// The (contact index, surface name) of one engine contact, its body at `world_from_body`.
-    pub(crate) fn name(&self, world_from_body: &Iso3, c: &EngineContact) -> (usize, &str) {
+    /// The contact point and surface of one engine contact, its body at `world_from_body`.
+    pub(crate) fn name(&self, world_from_body: &Iso3, c: &EngineContact) -> NamedContact {
         let list = &self.per_body[c.body.0];
         let contact = if list.len() == 1 {
             list[0].0
@@ -117,17 +131,20 @@ impl ContactNamer {
                 .min_by(|a, b| dist(a.1).total_cmp(&dist(b.1)))
                 .map_or(list[0].0, |x| x.0)
         };
-        let (top, side, height) = &self.solids[c.solid.min(self.solids.len() - 1)];
-        let surface = if c.point.z >= height - TOP_TOLERANCE || c.solid == 0 {
-            top
-        } else {
-            side
-        };
-        (contact, surface)
+        let solid = c.solid.index().min(self.tops.len() - 1);
+        let top = c.point.z >= self.tops[solid] - TOP_TOLERANCE || c.solid == Solid::Ground;
+        NamedContact {
+            contact,
+            surface: 2 * solid + usize::from(!top),
+        }
     }
 
     pub(crate) fn contact_name(&self, k: usize) -> &str {
         &self.names[k]
+    }
+
+    pub(crate) fn surface_name(&self, s: usize) -> &str {
+        &self.surfaces[s]
     }
 
     /// Every name [`Self::name`] can give: the contact points, then `link:<body>` per body.
@@ -165,6 +182,8 @@ pub(crate) fn sole_of(robot: &Robot, k: usize) -> Option<usize> {
 pub(crate) struct ContactLog {
     open: BTreeMap<(String, String), Vec<[f64; 2]>>,
     gap: f64,
+    /// The step's (contact, surface) pairs, each once (a reused buffer).
+    seen: Vec<NamedContact>,
 }
 
 impl ContactLog {
@@ -172,6 +191,25 @@ impl ContactLog {
         Self {
             open: BTreeMap::new(),
             gap,
+            seen: Vec::new(),
+        }
+    }
+
+    /// Marks every (contact, surface) of `sensed`, named by `namer`, touching over the step of
+    /// length `dt` that ended when they were sensed.
+    pub(crate) fn record(&mut self, sensed: &SensedContacts, namer: &ContactNamer, dt: f64) {
+        self.seen.clear();
+        self.seen.extend_from_slice(sensed.named());
+        self.seen.sort_unstable();
+        self.seen.dedup();
+        for i in 0..self.seen.len() {
+            let c = self.seen[i];
+            self.touch(
+                namer.contact_name(c.contact),
+                namer.surface_name(c.surface),
+                sensed.time,
+                dt,
+            );
         }
     }
 
@@ -297,25 +335,10 @@ pub(crate) fn unplanned_contacts(
     out
 }
 
-/// The world points of `contacts` (for the support polygon), as `(body, point)`.
-pub(crate) fn contact_points(contacts: &[EngineContact], out: &mut Vec<(BodyId, Vec3)>) {
-    out.clear();
-    out.extend(contacts.iter().map(|c| (c.body, c.point)));
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn phase(contact: &str, start: f64, end: f64) -> SupportInterval {
-        SupportInterval {
-            contact: contact.into(),
-            surface: "ground".into(),
-            start,
-            end,
-            position: [0.0; 3],
-        }
-    }
+    use crate::test_motions::ground_phase as phase;
 
     #[test]
     fn supports_hold_in_their_intervals_and_to_the_end_after_it() {

@@ -149,10 +149,10 @@ impl ControllerLaws {
     }
 }
 
-/// The mutable controller state: integrators and buffers.
+/// The mutable controller state: integrators and buffers. The constant laws it runs are a
+/// [`ControllerLaws`], passed in at each tick.
 #[derive(Clone, Debug)]
 pub struct Controller {
-    laws: ControllerLaws,
     integral: Vec<f64>,
     data: Data,
     gravity_ws: GravityWorkspace,
@@ -196,8 +196,8 @@ pub struct ControlInput<'a> {
 }
 
 impl Controller {
-    /// A controller at rest (zero integrators).
-    pub fn new(model: &Model, laws: ControllerLaws) -> Self {
+    /// A controller at rest (zero integrators) for `laws`.
+    pub fn new(model: &Model, laws: &ControllerLaws) -> Self {
         let com_feedback = (laws.com_feedback_time > 0.0)
             .then(|| ComFeedback::new(laws.com_feedback_time, model.nv(), model.joints.len()));
         let contact_seeking = (laws.contact_seeking_speed > 0.0).then(|| {
@@ -212,7 +212,6 @@ impl Controller {
             contact_seeking,
             offsets: vec![0.0; model.joints.len()],
             integral: vec![0.0; laws.laws.len()],
-            laws,
             data: Data::new(model),
             gravity_ws: GravityWorkspace::new(model.nv()),
             feed_forward: vec![0.0; model.nv()],
@@ -223,11 +222,12 @@ impl Controller {
         }
     }
 
-    /// Computes the actuator commands of one tick into `out` (one per joint) and returns the
-    /// CoM of the measured state.
+    /// Computes the actuator commands of one tick under `laws` (those the controller was made
+    /// for) into `out` (one per joint) and returns the CoM of the measured state.
     pub fn command(
         &mut self,
         model: &Model,
+        laws: &ControllerLaws,
         input: &ControlInput<'_>,
         out: &mut [JointCommand],
     ) -> Result<Vec3, SimError> {
@@ -236,7 +236,7 @@ impl Controller {
             reason: e.to_string(),
         })?;
         let com = kin.com();
-        match self.laws.gravity {
+        match laws.gravity {
             GravityCompensation::Off => self.feed_forward.fill(0.0),
             GravityCompensation::IgnoreContacts => {
                 gravity_torques(&kin, &[], &mut self.gravity_ws, &mut self.feed_forward)
@@ -244,7 +244,7 @@ impl Controller {
             GravityCompensation::ContactAware | GravityCompensation::PlannedContacts => {
                 shared_contacts(
                     &kin,
-                    &self.laws.soles,
+                    &laws.soles,
                     input.released,
                     input.contacts,
                     &mut self.shared_contacts,
@@ -257,7 +257,7 @@ impl Controller {
                 );
             }
         }
-        for (j, law) in self.laws.laws.iter().enumerate() {
+        for (j, law) in laws.laws.iter().enumerate() {
             self.passive[j] = law.self_positioning && input.released[j];
         }
         self.offsets.fill(0.0);
@@ -274,7 +274,7 @@ impl Controller {
         }
         let base_nv = model.base_nv();
         let base_nq = model.base_nq();
-        for (j, law) in self.laws.laws.iter().enumerate() {
+        for (j, law) in laws.laws.iter().enumerate() {
             let planned = input.reference[j] + self.offsets[j];
             let theta = input.q[base_nq + j];
             let gravity = self.feed_forward[base_nv + j];
@@ -297,7 +297,7 @@ impl Controller {
                 };
                 let e = reference - theta;
                 if law.integral_gain > 0.0 {
-                    let limit = self.laws.integral_limit;
+                    let limit = laws.integral_limit;
                     self.integral[j] = (self.integral[j] + e * input.dt).clamp(-limit, limit);
                 }
                 (

@@ -38,14 +38,42 @@ impl JointCommand {
     }
 }
 
+/// A solid of the scene: the ground, or one of its obstacles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Solid {
+    /// The ground.
+    Ground,
+    /// The scene's obstacle `k` (`scene.obstacles[k]`).
+    Obstacle(usize),
+}
+
+impl Solid {
+    /// The solid the engines number `index`: 0 the ground, `k + 1` obstacle `k` (their
+    /// collider tags and MJCF geom names).
+    pub(crate) fn from_index(index: usize) -> Self {
+        match index {
+            0 => Solid::Ground,
+            k => Solid::Obstacle(k - 1),
+        }
+    }
+
+    /// The engines' number of this solid (see [`Solid::from_index`]).
+    pub(crate) fn index(self) -> usize {
+        match self {
+            Solid::Ground => 0,
+            Solid::Obstacle(k) => k + 1,
+        }
+    }
+}
+
 /// A touching point between a robot body and a scene surface, as the engine sees it after a
 /// step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EngineContact {
     /// The robot body.
     pub body: BodyId,
-    /// Index of the scene solid: 0 the ground, `k + 1` obstacle `k` of the scene.
-    pub solid: usize,
+    /// The scene solid it touches.
+    pub solid: Solid,
     /// World position of the contact point on the robot body (m).
     pub point: Vec3,
     /// Normal force the contact carried during the last step (N, ≥ 0).

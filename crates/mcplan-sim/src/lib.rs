@@ -7,8 +7,8 @@
 //! let motion = mcplan_trajectory::Motion::from_json(&std::fs::read_to_string("plan/motion.json")?)?;
 //! let robot = mcplan_robot::builtin("coman")?;
 //! let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
-//! let report = mcplan_sim::simulate(&robot, &scene, &motion, &Default::default())?;
-//! println!("{}", report.summary());
+//! let (report, timings) = mcplan_sim::simulate(&robot, &scene, &motion, &Default::default())?;
+//! println!("{}{}", report.summary(), timings.summary());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
@@ -33,22 +33,39 @@ mod error;
 pub mod gravity;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
+mod outcome;
 mod plan_clock;
 mod plot;
 pub mod rapier;
+mod reference;
 mod report;
 mod run;
+mod sampler;
+mod schedule;
+mod sensed;
 mod settings;
+mod state;
+
+// The unit tests build their motions with the integration tests' helpers, which name this
+// crate by its name.
+#[cfg(test)]
+extern crate self as mcplan_sim;
+#[cfg(test)]
+#[path = "../tests/common/mod.rs"]
+mod test_motions;
 
 pub use contact_log::{ContactLoss, ContactRecord, UnplannedContact};
 pub use control::{ControlInput, Controller, ControllerLaws, JointMode};
-pub use engine::{BodyMass, Engine, EngineContact, JointCommand};
+pub use engine::{BodyMass, Engine, EngineContact, JointCommand, Solid};
 pub use error::SimError;
 pub use plan_clock::LandingWait;
 pub use plot::plot_svg;
-pub use report::{ContactForces, Fall, JointTorque, JointTracking, SimulationReport, TimeSeries};
+pub use reference::Reference;
+pub use report::{ContactForces, Fall, JointTorque, JointTracking, SimulationReport, SimulationTimings, TimeSeries};
 pub use run::{initial_configuration, simulate};
+pub use sensed::SensedContacts;
 pub use settings::{
     Actuation, CollisionGeometry, ControllerGains, EngineKind, GravityCompensation, ImpedanceGains, PidGains, Push,
     SimulationSettings,
 };
+pub use state::{Commanded, SimulationContext, SimulationState};

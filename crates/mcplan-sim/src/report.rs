@@ -129,10 +129,6 @@ pub struct SimulationReport {
     pub tracking_max: f64,
     /// Per-joint peak torques.
     pub peak_torques: Vec<JointTorque>,
-    /// Simulated time over wall-clock time.
-    pub real_time_factor: f64,
-    /// Wall-clock time of the run (s).
-    pub wall_time: f64,
     /// Time series for the plot.
     pub series: TimeSeries,
     /// The simulated configurations `q` (DESIGN.md §2: base position, base quaternion xyzw,
@@ -144,6 +140,35 @@ pub struct SimulationReport {
     /// `simulation.json`; [`SimulationReport::write_contact_forces_csv`] writes them.
     #[serde(skip)]
     pub contact_forces: ContactForces,
+}
+
+/// How long a run took on the machine it ran on: beside the [`SimulationReport`], which
+/// depends only on its inputs and settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationTimings {
+    /// Wall-clock time of the run (s), from the engine built to the report made.
+    pub wall_time: f64,
+    /// Simulated time over wall-clock time.
+    pub real_time_factor: f64,
+}
+
+impl SimulationTimings {
+    /// The timings of `simulated_time` (s) run in `wall_time` (s).
+    pub fn new(simulated_time: f64, wall_time: f64) -> Self {
+        Self {
+            wall_time,
+            real_time_factor: simulated_time / wall_time.max(1e-9),
+        }
+    }
+
+    /// One line for a person.
+    pub fn summary(&self) -> String {
+        format!(
+            "  real-time factor {:.1} ({:.1} s wall)\n",
+            self.real_time_factor, self.wall_time
+        )
+    }
 }
 
 /// Normal forces per contact point or link over time, summed over the engine's contacts on it.
@@ -235,14 +260,8 @@ impl SimulationReport {
     /// A few lines for a person.
     pub fn summary(&self) -> String {
         let mut s = format!(
-            "simulation ({}, {} at {:.0} Hz): {}\n  simulated {:.2} s of a {:.2} s motion, real-time factor {:.1}\n",
-            self.engine,
-            self.robot,
-            self.settings.rate_hz,
-            self.outcome,
-            self.simulated_time,
-            self.motion_duration,
-            self.real_time_factor
+            "simulation ({}, {} at {:.0} Hz): {}\n  simulated {:.2} s of a {:.2} s motion\n",
+            self.engine, self.robot, self.settings.rate_hz, self.outcome, self.simulated_time, self.motion_duration,
         );
         s += &format!(
             "  tracking: worst RMS {:.4} rad, worst error {:.4} rad\n",

@@ -21,7 +21,7 @@ fn run(settings: SimulationSettings, seconds: f64, knee: Option<f64>) -> Simulat
         ..settings
     };
     match simulate(&robot, &flat(), &motion, &settings) {
-        Ok(r) => r,
+        Ok((r, _)) => r,
         Err(e) => panic!("{e}"),
     }
 }
@@ -103,14 +103,14 @@ fn explicit_actuation_needs_armature() {
     line("implicit, armature 0.01", &implicit);
     line("explicit, armature 0.01", &explicit);
     match &bare {
-        Ok(r) => line("explicit, no armature", r),
+        Ok((r, _)) => line("explicit, no armature", r),
         Err(e) => eprintln!("explicit, no armature: {e}"),
     }
     // Measured: explicit Kd 20 on light links diverges within ten steps without armature.
     assert!(implicit.fell.is_none() && explicit.fell.is_none());
     let bare_failed = match &bare {
         Err(mcplan_sim::SimError::Diverged { .. }) => true,
-        Ok(r) => r.fell.is_some(),
+        Ok((r, _)) => r.fell.is_some(),
         Err(e) => panic!("{e}"),
     };
     assert!(bare_failed, "explicit PD without armature held up");

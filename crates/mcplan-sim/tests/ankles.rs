@@ -49,7 +49,7 @@ fn commands(robot: &Robot, q: &DVector<f64>, released: bool, contacts: &[(BodyId
         },
     )
     .unwrap();
-    let mut controller = Controller::new(model, laws);
+    let mut controller = Controller::new(model, &laws);
     let reference: Vec<f64> = (0..nj).map(|j| q[model.q_index(JointId(j))]).collect();
     let zeros = vec![0.0; nj];
     let released = vec![released; nj];
@@ -66,7 +66,7 @@ fn commands(robot: &Robot, q: &DVector<f64>, released: bool, contacts: &[(BodyId
         dt: 1e-3,
     };
     let mut out = vec![JointCommand::default(); nj];
-    controller.command(model, &input, &mut out).unwrap();
+    controller.command(model, &laws, &input, &mut out).unwrap();
     out
 }
 
@@ -145,7 +145,7 @@ fn flat_feet_with_released_ankles_stay_flat() {
         self_positioning: true,
         ..Default::default()
     };
-    let r = simulate(&robot, &flat(), &motion, &settings).unwrap();
+    let r = simulate(&robot, &flat(), &motion, &settings).unwrap().0;
     eprintln!("{}", r.summary());
     assert_eq!(r.self_positioning_from, Some(0.0));
     assert!(r.fell.is_none(), "{:?}", r.fell);
@@ -194,7 +194,7 @@ fn ankle_returns_to_tracking_the_plan_after_its_foot_support_ends() {
         self_positioning: true,
         ..Default::default()
     };
-    let r = simulate(&robot, &flat(), &motion, &settings).unwrap();
+    let r = simulate(&robot, &flat(), &motion, &settings).unwrap().0;
     eprintln!("{}", r.summary());
     assert!(motion.duration > support_end + 3.0, "{}", motion.duration);
     assert_eq!(r.self_positioning_from, Some(0.0));
@@ -228,7 +228,7 @@ fn ankle_target_returns_from_the_held_angle_to_the_plan_over_one_second() {
         },
     )
     .unwrap();
-    let mut controller = Controller::new(model, laws);
+    let mut controller = Controller::new(model, &laws);
     let mut reference: Vec<f64> = (0..nj).map(|j| q[model.q_index(JointId(j))]).collect();
     reference[ankle.0] = planned;
     let zeros = vec![0.0; nj];
@@ -249,7 +249,7 @@ fn ankle_target_returns_from_the_held_angle_to_the_plan_over_one_second() {
             seeking: &[],
             dt,
         };
-        controller.command(model, &input, out).unwrap();
+        controller.command(model, &laws, &input, out).unwrap();
     };
     tick(true, &mut out);
     assert_eq!(out[ankle.0].stiffness, 0.0);

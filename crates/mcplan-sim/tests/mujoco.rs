@@ -57,7 +57,9 @@ fn mujoco_model_masses_inertias_and_link_poses_are_the_urdf_ones() {
 #[test]
 fn mujoco_stands_crouches_and_falls_without_compensation_as_measured() {
     let robot = mcplan_robot::builtin("coman").unwrap();
-    let hold = simulate(&robot, &flat(0.0), &common::hold_home(&robot, 3.0), &mujoco()).unwrap();
+    let hold = simulate(&robot, &flat(0.0), &common::hold_home(&robot, 3.0), &mujoco())
+        .unwrap()
+        .0;
     eprintln!("hold:\n{}", hold.summary());
     assert!(
         hold.fell.is_none() && hold.contact_losses.is_empty(),
@@ -65,7 +67,9 @@ fn mujoco_stands_crouches_and_falls_without_compensation_as_measured() {
         hold.fell,
         hold.contact_losses
     );
-    let crouch = simulate(&robot, &flat(0.0), &common::crouch(&robot, 0.9, 0.2), &mujoco()).unwrap();
+    let crouch = simulate(&robot, &flat(0.0), &common::crouch(&robot, 0.9, 0.2), &mujoco())
+        .unwrap()
+        .0;
     eprintln!("crouch:\n{}", crouch.summary());
     assert!(crouch.fell.is_none(), "{:?}", crouch.fell);
     assert!(crouch.tracking_max < 0.02, "{}", crouch.tracking_max);
@@ -77,7 +81,9 @@ fn mujoco_stands_crouches_and_falls_without_compensation_as_measured() {
             gravity_compensation: g,
             ..mujoco()
         };
-        let r = simulate(&robot, &flat(0.0), &common::hold_home(&robot, 3.0), &settings).unwrap();
+        let r = simulate(&robot, &flat(0.0), &common::hold_home(&robot, 3.0), &settings)
+            .unwrap()
+            .0;
         eprintln!("compensation {name}: {:?}", r.fell);
         assert!(r.fell.is_some(), "compensation {name} held up in MuJoCo");
     }

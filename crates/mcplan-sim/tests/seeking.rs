@@ -62,7 +62,7 @@ fn hand_landing_on_box(gap: f64, landing: f64, settings: &SimulationSettings) ->
         end: motion.duration,
         position: [p.x, p.y, top],
     });
-    simulate(&robot, &scene, &motion, settings).unwrap()
+    simulate(&robot, &scene, &motion, settings).unwrap().0
 }
 
 fn hand_on_box(r: &SimulationReport) -> Vec<[f64; 2]> {

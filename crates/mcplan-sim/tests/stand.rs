@@ -31,7 +31,7 @@ fn home_posture_held_for_five_seconds_stands_on_both_feet() {
         settle_time: 0.0,
         ..Default::default()
     };
-    let r = simulate(&robot, &flat(), &motion, &settings).unwrap();
+    let r = simulate(&robot, &flat(), &motion, &settings).unwrap().0;
     eprintln!("{}", r.summary());
     assert!(r.fell.is_none(), "{:?}", r.fell);
     assert!(r.contact_losses.is_empty(), "{:?}", r.contact_losses);
@@ -91,7 +91,7 @@ fn pushed_over_is_detected_as_fallen_with_the_time() {
         }],
         ..Default::default()
     };
-    let r = simulate(&robot, &flat(), &motion, &settings).unwrap();
+    let r = simulate(&robot, &flat(), &motion, &settings).unwrap().0;
     eprintln!("{}", r.summary());
     let fall = r.fell.expect("a 250 N push for 0.3 s must topple it");
     assert!(fall.time > 1.0 && fall.time < 3.0, "{fall:?}");
@@ -104,7 +104,9 @@ fn pushed_over_is_detected_as_fallen_with_the_time() {
 fn crouch_and_return_is_tracked_and_gravity_compensation_matters() {
     let robot = mcplan_robot::builtin("coman").unwrap();
     let motion = common::crouch(&robot, 0.9, 0.2);
-    let with = simulate(&robot, &flat(), &motion, &SimulationSettings::default()).unwrap();
+    let with = simulate(&robot, &flat(), &motion, &SimulationSettings::default())
+        .unwrap()
+        .0;
     eprintln!("with compensation:\n{}", with.summary());
     assert!(with.fell.is_none(), "{:?}", with.fell);
     assert!(with.contact_losses.is_empty(), "{:?}", with.contact_losses);
@@ -119,7 +121,7 @@ fn crouch_and_return_is_tracked_and_gravity_compensation_matters() {
         gravity_compensation: GravityCompensation::Off,
         ..Default::default()
     };
-    let off = simulate(&robot, &flat(), &motion, &without).unwrap();
+    let off = simulate(&robot, &flat(), &motion, &without).unwrap().0;
     eprintln!("thesis gains alone:\n{}", off.summary());
     eprintln!(
         "knee error with {:.4}, without {:.4}",
@@ -157,7 +159,7 @@ fn ankles_self_position_after_an_arm_phase_and_a_missing_hand_is_a_loss() {
         }],
         ..Default::default()
     };
-    let r = simulate(&robot, &flat(), &motion, &settings).unwrap();
+    let r = simulate(&robot, &flat(), &motion, &settings).unwrap().0;
     let held = simulate(
         &robot,
         &flat(),
@@ -167,7 +169,8 @@ fn ankles_self_position_after_an_arm_phase_and_a_missing_hand_is_a_loss() {
             ..settings.clone()
         },
     )
-    .unwrap();
+    .unwrap()
+    .0;
     eprintln!("{}", r.summary());
     let ankle = |r: &SimulationReport| r.tracking.iter().find(|t| t.joint == "LAnkSag").unwrap().max;
     eprintln!(
@@ -214,7 +217,9 @@ fn standing_on_the_box_is_a_success_and_on_the_ground_is_not() {
     for p in &mut motion.contact_phases {
         p.surface = box_.top().name;
     }
-    let r = simulate(&robot, &scene, &motion, &SimulationSettings::default()).unwrap();
+    let r = simulate(&robot, &scene, &motion, &SimulationSettings::default())
+        .unwrap()
+        .0;
     eprintln!("{}", r.summary());
     assert!(r.success, "{}", r.outcome);
     assert!(
@@ -230,7 +235,8 @@ fn standing_on_the_box_is_a_success_and_on_the_ground_is_not() {
         &common::hold_home(&robot, 1.0),
         &SimulationSettings::default(),
     )
-    .unwrap();
+    .unwrap()
+    .0;
     assert!(!on_ground.success);
     assert!(on_ground.outcome.contains("ground"), "{}", on_ground.outcome);
 }
@@ -252,7 +258,9 @@ fn leaning_forward_and_back_leaves_the_feet_where_they_were() {
     }
     let lean = common::on_ground(&robot, &lean);
     let motion = common::motion_through(&robot, &[home.clone(), lean.clone(), lean, home.clone()], 0.05, 5.0);
-    let r = simulate(&robot, &flat(), &motion, &SimulationSettings::default()).unwrap();
+    let r = simulate(&robot, &flat(), &motion, &SimulationSettings::default())
+        .unwrap()
+        .0;
     eprintln!("{}", r.summary());
     assert!(r.fell.is_none());
     let dx = r.final_base_position[0] - home[0];
@@ -281,7 +289,7 @@ fn com_feedback_holds_the_com_against_a_steady_push() {
             }],
             ..Default::default()
         };
-        let r = simulate(&robot, &flat(), &motion, &settings).unwrap();
+        let r = simulate(&robot, &flat(), &motion, &settings).unwrap().0;
         assert!(r.fell.is_none() && r.contact_losses.is_empty(), "{}", r.summary());
         // The CoM error over the last second of the push.
         let last: Vec<f64> = r

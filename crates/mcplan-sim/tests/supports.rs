@@ -141,7 +141,11 @@ fn tilt_on_planted_ball(from: f64, to: f64, duration: f64) -> (Vector2<f64>, f64
         let moved = (base_pose(&q) * material).coords - contact;
         contacts.clear();
         engine.contacts(&mut contacts);
-        let normal: f64 = contacts.iter().filter(|c| c.solid == 1).map(|c| c.normal_force).sum();
+        let normal: f64 = contacts
+            .iter()
+            .filter(|c| c.solid == mcplan_sim::Solid::Obstacle(0))
+            .map(|c| c.normal_force)
+            .sum();
         if t >= settle {
             assert!(
                 normal > 0.5 * weight,

@@ -275,7 +275,7 @@ pub fn run(o: &Options) -> Result<String> {
         let report = mcplan_sim::simulate(&robot, &scene, &plan.motion.motion, &sim_settings);
         let ms = start.elapsed().as_secs_f64() * 1e3;
         match report {
-            Ok(r) => Some((r, ms)),
+            Ok((r, t)) => Some((r, ms, t)),
             Err(e) => {
                 progress.finish_and_clear();
                 return Err(e.into());
@@ -302,15 +302,15 @@ pub fn run(o: &Options) -> Result<String> {
         scene_label.clone(),
         demo.name.clone(),
         &plan,
-        simulation.as_ref().map(|(r, _)| r),
+        simulation.as_ref().map(|(r, _, _)| r),
         provenance,
     );
     let timings = Timings {
         schema_version: TimingsFormat::CURRENT,
         total_ms: run_start.elapsed().as_secs_f64() * 1e3,
         plan: &plan.timings,
-        simulation_ms: simulation.as_ref().map(|(_, ms)| *ms),
-        real_time_factor: simulation.as_ref().map(|(r, _)| r.real_time_factor),
+        simulation_ms: simulation.as_ref().map(|(_, ms, _)| *ms),
+        real_time_factor: simulation.as_ref().map(|(_, _, t)| t.real_time_factor),
     };
     if let Some(dir) = out {
         write_plan(
@@ -323,7 +323,7 @@ pub fn run(o: &Options) -> Result<String> {
                 summary: &summary,
                 rate: o.rate,
                 scene: &scene,
-                simulation: simulation.as_ref().map(|(r, _)| r),
+                simulation: simulation.as_ref().map(|(r, _, _)| r),
                 model: &robot.model,
             }),
         )?;
@@ -401,15 +401,10 @@ fn recording_sequence(
         &mcplan_mocap::DetectionSettings::default(),
     )
     .with_context(|| format!("{}", path.display()))?;
-    // The legs: the chains that end in a sole (a surface contact).
     let robot_leg = robot
         .chains
         .iter()
-        .filter(|c| {
-            c.contacts
-                .iter()
-                .any(|&k| robot.contact(k).kind != mcplan_robot::ContactKind::Point)
-        })
+        .filter(|c| c.kind == mcplan_robot::ChainKind::Leg)
         .map(|c| c.reach)
         .fold(f64::NAN, f64::max);
     let Some(scale) = detection.retarget_scale(robot_leg) else {

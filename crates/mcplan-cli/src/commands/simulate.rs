@@ -75,7 +75,7 @@ pub fn run(o: &Options) -> Result<String> {
     };
     let settings = SimulationSettings { engine, ..base };
     settings.validate()?;
-    let report = simulate(&robot, &scene, &motion, &settings)?;
+    let (report, timings) = simulate(&robot, &scene, &motion, &settings)?;
     let svg = plot_svg(&report)?;
     let mut csv = Vec::new();
     report.write_configurations_csv(&robot.model, &mut csv)?;
@@ -95,6 +95,7 @@ pub fn run(o: &Options) -> Result<String> {
 
     let mut text = format!("scene: {scene_source}\n");
     text += &report.summary();
+    text += &timings.summary();
     text += &format!(
         "wrote {}, {}, {} and {}\n",
         json_path.display(),

@@ -220,14 +220,14 @@ fn execute(
     match plan {
         Err(reason) => row.note = format!("not planned: {reason}"),
         Ok(plan) => match simulate(robot, &case.scene, &plan.motion.motion, settings) {
-            Ok(r) => {
+            Ok((r, timings)) => {
                 row.success = r.success;
                 row.fell = r.fell.as_ref().map(|f| f.time);
                 row.contact_losses = r.contact_losses.len();
                 row.lost = time_lost(&r.contact_losses);
                 row.waited = r.landing_waits.iter().fold(0.0, |a, w| a + w.duration);
                 row.unplanned = r.unplanned_contacts.len();
-                row.real_time_factor = r.real_time_factor;
+                row.real_time_factor = timings.real_time_factor;
                 row.note = r.outcome;
             }
             Err(e) => row.note = format!("simulation failed: {e}"),

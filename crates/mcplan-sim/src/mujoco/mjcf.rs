@@ -9,6 +9,7 @@ use mcplan_scene::Scene;
 use nalgebra::{DVector, UnitQuaternion};
 
 use super::err;
+use crate::engine::Solid;
 use crate::{SimError, SimulationSettings};
 
 /// MJCF name of model body `b`.
@@ -16,9 +17,9 @@ pub(super) fn body_name(b: usize) -> String {
     format!("body{b}")
 }
 
-/// MJCF name of scene solid `k` (0 the ground, `k + 1` obstacle `k`).
-pub(super) fn solid_name(k: usize) -> String {
-    format!("solid{k}")
+/// MJCF name of a scene solid (`solid0` the ground, `solid{k + 1}` obstacle `k`).
+pub(super) fn solid_name(solid: Solid) -> String {
+    format!("solid{}", solid.index())
 }
 
 fn v3(v: &Vec3) -> String {
@@ -96,7 +97,7 @@ pub(super) fn write(
     writeln!(
         x,
         "<geom name=\"{}\" type=\"box\" size=\"100 100 1\" pos=\"0 0 {}\" friction=\"{} 0.005 0.0001\" contype=\"2\" conaffinity=\"1\"/>",
-        solid_name(0),
+        solid_name(Solid::Ground),
         scene.ground.height - 1.0,
         scene.ground.friction
     )
@@ -105,7 +106,7 @@ pub(super) fn write(
         writeln!(
             x,
             "<geom name=\"{}\" type=\"box\" size=\"{}\" {} friction=\"{} 0.005 0.0001\" contype=\"2\" conaffinity=\"1\"/>",
-            solid_name(k + 1),
+            solid_name(Solid::Obstacle(k)),
             v3(&o.half_extents()),
             placement(&o.world_from_box()),
             o.friction

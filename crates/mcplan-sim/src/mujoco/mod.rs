@@ -20,7 +20,7 @@ use mujoco_rs::prelude::*;
 use nalgebra::{DVector, Matrix3, Quaternion, UnitQuaternion};
 
 use crate::control::ControllerLaws;
-use crate::engine::{BodyMass, Engine, EngineContact, JointCommand};
+use crate::engine::{BodyMass, Engine, EngineContact, JointCommand, Solid};
 use crate::{Actuation, SimError, SimulationSettings};
 
 const NAME: &str = "mujoco";
@@ -40,7 +40,7 @@ pub struct MujocoEngine {
     /// qpos and qvel address of every model joint.
     joints: Vec<(usize, usize)>,
     /// Scene solid of every geom (`None` for robot geoms).
-    solids: Vec<Option<usize>>,
+    solids: Vec<Option<Solid>>,
     /// Model body of every MuJoCo body (`None` for the world).
     body_of: Vec<Option<BodyId>>,
     /// The damping each joint has in the model (N·m·s/rad).
@@ -95,8 +95,9 @@ impl MujocoEngine {
         }
         let ngeom = m.ffi().ngeom as usize;
         let mut solids = vec![None; ngeom];
-        for k in 0..=scene.obstacles.len() {
-            solids[id(MjtObjBase::mjOBJ_GEOM, &mjcf::solid_name(k))?] = Some(k);
+        let scene_solids = std::iter::once(Solid::Ground).chain((0..scene.obstacles.len()).map(Solid::Obstacle));
+        for solid in scene_solids {
+            solids[id(MjtObjBase::mjOBJ_GEOM, &mjcf::solid_name(solid))?] = Some(solid);
         }
         let nbody = m.ffi().nbody as usize;
         let mut body_of = vec![None; nbody];

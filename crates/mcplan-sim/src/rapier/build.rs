@@ -10,7 +10,7 @@ use rapier3d_f64::prelude::*;
 
 use super::convert::{to_mat, to_pose, to_vec, x_onto};
 use super::{NAME, REVOLUTE_COORD, ROBOT_TAG, RapierEngine, SCENE_TAG, check_model};
-use crate::engine::JointCommand;
+use crate::engine::{JointCommand, Solid};
 use crate::{SimError, SimulationSettings};
 
 /// Robot colliders touch only scene colliders: self-collision between the capsules of
@@ -233,7 +233,7 @@ fn add_scene(world: &mut PhysicsWorld, scene: &Scene) {
         .friction(scene.ground.friction)
         .friction_combine_rule(CoefficientCombineRule::Min)
         .collision_groups(SCENE_GROUPS)
-        .user_data(SCENE_TAG)
+        .user_data(SCENE_TAG | Solid::Ground.index() as u128)
         .build();
     world.colliders.insert_with_parent(slab, ground, &mut world.bodies);
     for (k, o) in scene.obstacles.iter().enumerate() {
@@ -243,7 +243,7 @@ fn add_scene(world: &mut PhysicsWorld, scene: &Scene) {
             .friction(o.friction)
             .friction_combine_rule(CoefficientCombineRule::Min)
             .collision_groups(SCENE_GROUPS)
-            .user_data(SCENE_TAG | (k as u128 + 1))
+            .user_data(SCENE_TAG | Solid::Obstacle(k).index() as u128)
             .build();
         world.colliders.insert_with_parent(c, ground, &mut world.bodies);
     }

@@ -15,7 +15,7 @@ use mcplan_scene::Scene;
 use nalgebra::DVector;
 use rapier3d_f64::prelude::*;
 
-use crate::engine::{BodyMass, Engine, EngineContact, JointCommand};
+use crate::engine::{BodyMass, Engine, EngineContact, JointCommand, Solid};
 use crate::{Actuation, SimError, SimulationSettings};
 use convert::{from_mat, from_pose, from_vec, to_vec};
 
@@ -208,7 +208,7 @@ impl Engine for RapierEngine {
                 _ => continue,
             };
             let body = BodyId((robot.user_data & INDEX_MASK) as usize);
-            let solid = (scene.user_data & INDEX_MASK) as usize;
+            let solid = Solid::from_index((scene.user_data & INDEX_MASK) as usize);
             for manifold in pair.manifolds() {
                 for p in &manifold.points {
                     if p.dist > threshold {

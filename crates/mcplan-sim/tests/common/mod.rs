@@ -50,13 +50,7 @@ pub fn motion_through(robot: &Robot, postures: &[DVector<f64>], max_velocity: f6
     let q0 = &postures[0];
     let phases = ["LFoot", "RFoot"]
         .iter()
-        .map(|c| SupportInterval {
-            contact: c.to_string(),
-            surface: "ground".into(),
-            start: 0.0,
-            end: duration,
-            position: [0.0, 0.0, 0.0],
-        })
+        .map(|c| ground_phase(c, 0.0, duration))
         .collect();
     Motion {
         schema_version: Default::default(),
@@ -81,6 +75,23 @@ pub fn motion_through(robot: &Robot, postures: &[DVector<f64>], max_velocity: f6
         contact_phases: phases,
         trajectory,
     }
+}
+
+/// A support of `contact` on the ground over `[start, end]` (s).
+pub fn ground_phase(contact: &str, start: f64, end: f64) -> SupportInterval {
+    SupportInterval {
+        contact: contact.into(),
+        surface: "ground".into(),
+        start,
+        end,
+        position: [0.0, 0.0, 0.0],
+    }
+}
+
+/// Flat ground at z = 0.
+pub fn flat_ground() -> mcplan_scene::Scene {
+    mcplan_scene::Scene::from_toml("[ground]\nheight = 0.0\nfriction = 0.8\n[start]\nbase_xy = [0.0, 0.0]\nyaw = 0.0\n")
+        .unwrap()
 }
 
 /// The home posture held for `seconds`.
@@ -158,5 +169,7 @@ pub fn touches_obstacle_after_a_step(engine: &mut dyn mcplan_sim::Engine, body: 
     engine.step().unwrap();
     let mut contacts = Vec::new();
     engine.contacts(&mut contacts);
-    contacts.iter().any(|c| c.body == body && c.solid == 1)
+    contacts
+        .iter()
+        .any(|c| c.body == body && c.solid == mcplan_sim::Solid::Obstacle(0))
 }
