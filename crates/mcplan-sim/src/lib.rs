@@ -20,9 +20,11 @@
 //! 0.5 mrad. Explicit PD (Kd 20) without armature diverges within 10 ms; with armature
 //! Kd·dt/2 = 0.01 kg·m² it stands.
 //!
-//! The [`Engine`] trait is the simulator interface; [`rapier::RapierEngine`] the embedded
-//! backend (rapier3d-f64, multibody joints). The robot model is constant
-//! ([`mcplan_robot::Robot`]); the mutable state lives in the engine and the controller.
+//! [`simulate`] is a loop over the simulator's API: a constant [`SimulationContext`] and a
+//! mutable [`SimulationState`] advanced one control tick at a time
+//! ([`SimulationState::control`], then [`Commanded::step`]), which a layer above can drive
+//! itself. The [`Engine`] trait is the physics interface; [`rapier::RapierEngine`] the
+//! embedded backend (rapier3d-f64, multibody joints).
 
 pub mod com_feedback;
 mod contact_log;
