@@ -30,6 +30,14 @@ pub struct Reference {
     spline_velocity: Vec<f64>,
 }
 
+impl Reference {
+    /// The planned base's orientation; a quaternion more than 1e-3 from unit length is taken
+    /// as level.
+    pub fn base_rotation(&self) -> UnitQuaternion<f64> {
+        quat_from_xyzw(self.base.quaternion_xyzw, 1e-3).unwrap_or_else(UnitQuaternion::identity)
+    }
+}
+
 impl MotionReference {
     /// The joint map of `motion` onto `robot`; an error if it names a joint the robot lacks.
     pub(crate) fn new(robot: &Robot, motion: &Motion) -> Result<Self, SimError> {
@@ -96,8 +104,7 @@ impl PlannedCom {
     /// The CoM of `robot` at the reference `r`.
     pub(crate) fn com(&mut self, robot: &Robot, r: &Reference) -> Result<Vec3, SimError> {
         let model = &robot.model;
-        let quat = quat_from_xyzw(r.base.quaternion_xyzw, 1e-3).unwrap_or_else(UnitQuaternion::identity);
-        let pose = iso_from_quat(Vec3::from(r.base.position), &quat);
+        let pose = iso_from_quat(Vec3::from(r.base.position), &r.base_rotation());
         mcplan_model::configuration::set_base_pose(model, &mut self.q, &pose);
         for (j, p) in r.position.iter().enumerate() {
             self.q[model.q_index(JointId(j))] = *p;

@@ -11,11 +11,11 @@
 //! look in between calls [`SimulationState::tick`].
 
 use mcplan_model::BodyId;
-use mcplan_model::math::Vec3;
+use mcplan_model::math::{Vec3, quat_from_xyzw};
 use mcplan_robot::{ContactKind, Robot};
 use mcplan_scene::Scene;
 use mcplan_trajectory::Motion;
-use nalgebra::DVector;
+use nalgebra::{DVector, UnitQuaternion};
 
 use crate::com_feedback::HeldSupport;
 use crate::contact_log::ContactNamer;
@@ -277,7 +277,12 @@ impl SimulationState {
         self.com = self
             .controller
             .command(model, &context.laws, &input, &mut self.commands)?;
-        self.base_tilt = tilt_from(&self.q, &self.reference.base.quaternion_xyzw);
+        let q = &self.q;
+        let measured = quat_from_xyzw([q[3], q[4], q[5], q[6]], 1e-3).ok_or_else(|| SimError::Diverged {
+            engine: self.engine.name(),
+            time: self.engine.time(),
+        })?;
+        self.base_tilt = tilt_between(&measured, &self.reference.base_rotation());
         Ok(Commanded { state: self, context })
     }
 
@@ -425,18 +430,9 @@ impl<'s> Commanded<'s> {
     }
 }
 
-/// Angle between the z axes of the base in `q` and of the planned base `planned` ([x, y, z, w]).
-fn tilt_from(q: &DVector<f64>, planned: &[f64; 4]) -> f64 {
-    let z_axis = |x: f64, y: f64, z: f64, w: f64| {
-        Vec3::new(
-            2.0 * (x * z + w * y),
-            2.0 * (y * z - w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        )
-    };
-    let a = z_axis(q[3], q[4], q[5], q[6]);
-    let b = z_axis(planned[0], planned[1], planned[2], planned[3]);
-    (a.dot(&b) / (a.norm() * b.norm())).clamp(-1.0, 1.0).acos()
+/// Angle between the z axes of two base orientations (rad): the tilt, whatever the yaw.
+fn tilt_between(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> f64 {
+    (a * Vec3::z()).angle(&(b * Vec3::z()))
 }
 
 #[cfg(test)]
@@ -445,12 +441,14 @@ mod tests {
 
     #[test]
     fn tilt_is_the_angle_between_base_z_axes() {
+        let q = |xyzw: [f64; 4]| quat_from_xyzw(xyzw, 1e-12).unwrap();
         let (s, c) = (0.3f64.sin(), 0.3f64.cos()); // half of 0.6 rad about y
-        let q = DVector::from_vec(vec![0.0, 0.0, 0.5, 0.0, s, 0.0, c]);
-        assert!((tilt_from(&q, &[0.0, 0.0, 0.0, 1.0]) - 0.6).abs() < 1e-12);
-        assert!(tilt_from(&q, &[0.0, s, 0.0, c]).abs() < 1e-6);
-        // Yaw does not tilt.
-        let yaw = [0.0, 0.0, 0.5f64.sin(), 0.5f64.cos()];
-        assert!(tilt_from(&DVector::from_vec(vec![0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 1.0]), &yaw).abs() < 1e-6);
+        let pitched = q([0.0, s, 0.0, c]);
+        assert!((tilt_between(&pitched, &UnitQuaternion::identity()) - 0.6).abs() < 1e-12);
+        assert!(tilt_between(&pitched, &pitched).abs() < 1e-6);
+        // Yaw does not tilt, whichever base is yawed.
+        let yaw = q([0.0, 0.0, 0.5f64.sin(), 0.5f64.cos()]);
+        assert!(tilt_between(&UnitQuaternion::identity(), &yaw).abs() < 1e-6);
+        assert!((tilt_between(&(yaw * pitched), &UnitQuaternion::identity()) - 0.6).abs() < 1e-12);
     }
 }
