@@ -236,30 +236,13 @@ impl SimulationState {
             .evaluate(motion, t, self.motion_end.is_none(), &mut self.reference);
         context.schedule.planned_at(t, &mut self.planned);
         self.choose_support_points(settings.gravity_compensation);
-        if let Some((planned_com, value)) = &mut self.planned_com {
-            // The CoM feedback holds the planned supports still and the CoM on the plan's.
-            self.held.clear();
-            for (c, _) in robot.contacts.iter().zip(&self.planned).filter(|(_, p)| **p) {
-                self.held.push(HeldSupport {
-                    frame: c.frame,
-                    surface: c.kind != ContactKind::Point,
-                });
-            }
-            *value = planned_com.com(robot, &self.reference)?;
+        if self.planned_com.is_some() {
+            self.hold_planned_supports(robot)?;
         }
         context.schedule.released_at(t, &mut self.released);
         self.seeking.clear();
         if settings.contact_seeking_speed > 0.0 {
-            // Supports are on horizontal tops (ground, box tops): the inward normal is −z.
-            for (k, c) in robot.contacts.iter().enumerate().filter(|&(k, _)| self.planned[k]) {
-                self.seeking.push(SeekSupport {
-                    frame: c.frame,
-                    normal: Vec3::z(),
-                    touching: self.sensed.touching(k),
-                    force: self.sensed.force(k),
-                    point: c.kind == ContactKind::Point,
-                });
-            }
+            self.seek_planned_supports(robot);
         }
         let planned_com = self.planned_com.as_ref().map_or_else(Vec3::zeros, |(_, c)| *c);
         let input = ControlInput {
@@ -277,6 +260,7 @@ impl SimulationState {
         self.com = self
             .controller
             .command(model, &context.laws, &input, &mut self.commands)?;
+        // q's base quaternion, [x, y, z, w] at 3..7 (DESIGN.md §2); the engine keeps it unit.
         let q = &self.q;
         let measured = quat_from_xyzw([q[3], q[4], q[5], q[6]], 1e-3).ok_or_else(|| SimError::Diverged {
             engine: self.engine.name(),
@@ -306,6 +290,35 @@ impl SimulationState {
         }
         if self.support_points.is_empty() {
             self.support_points.extend(self.sensed.points());
+        }
+    }
+
+    /// For the CoM feedback: the planned supports it holds still, and the planned CoM.
+    fn hold_planned_supports(&mut self, robot: &Robot) -> Result<(), SimError> {
+        self.held.clear();
+        for (c, _) in robot.contacts.iter().zip(&self.planned).filter(|(_, p)| **p) {
+            self.held.push(HeldSupport {
+                frame: c.frame,
+                surface: c.kind != ContactKind::Point,
+            });
+        }
+        if let Some((planned_com, value)) = &mut self.planned_com {
+            *value = planned_com.com(robot, &self.reference)?;
+        }
+        Ok(())
+    }
+
+    /// For the contact seeking: the planned supports, whether they touch and what they carry.
+    /// Supports are on horizontal tops (ground, box tops): the inward normal is −z.
+    fn seek_planned_supports(&mut self, robot: &Robot) {
+        for (k, c) in robot.contacts.iter().enumerate().filter(|&(k, _)| self.planned[k]) {
+            self.seeking.push(SeekSupport {
+                frame: c.frame,
+                normal: Vec3::z(),
+                touching: self.sensed.touching(k),
+                force: self.sensed.force(k),
+                point: c.kind == ContactKind::Point,
+            });
         }
     }
 
