@@ -7,8 +7,8 @@
 //! let motion = mcplan_trajectory::Motion::from_json(&std::fs::read_to_string("plan/motion.json")?)?;
 //! let robot = mcplan_robot::builtin("coman")?;
 //! let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
-//! let report = mcplan_sim::simulate(&robot, &scene, &motion, &Default::default())?;
-//! println!("{}", report.summary());
+//! let (report, timings) = mcplan_sim::simulate(&robot, &scene, &motion, &Default::default())?;
+//! println!("{}{}", report.summary(), timings.summary());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
@@ -20,9 +20,11 @@
 //! 0.5 mrad. Explicit PD (Kd 20) without armature diverges within 10 ms; with armature
 //! Kd·dt/2 = 0.01 kg·m² it stands.
 //!
-//! The [`Engine`] trait is the simulator interface; [`rapier::RapierEngine`] the embedded
-//! backend (rapier3d-f64, multibody joints). The robot model is constant
-//! ([`mcplan_robot::Robot`]); the mutable state lives in the engine and the controller.
+//! [`simulate`] is a loop over the simulator's API: a constant [`SimulationContext`] and a
+//! mutable [`SimulationState`] advanced one control tick at a time
+//! ([`SimulationState::control`], then [`Commanded::step`]), which a layer above can drive
+//! itself. The [`Engine`] trait is the physics interface; [`rapier::RapierEngine`] the
+//! embedded backend (rapier3d-f64, multibody joints).
 
 pub mod com_feedback;
 mod contact_log;
@@ -34,25 +36,43 @@ pub mod gravity;
 mod mjcf;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
+mod outcome;
 mod plan_clock;
 mod plot;
 pub mod rapier;
+mod reference;
 mod report;
 mod run;
+mod sampler;
+mod schedule;
+mod sensed;
 mod settings;
+mod state;
+
+// The unit tests build their motions with the integration tests' helpers, which name this
+// crate by its name.
+#[cfg(test)]
+extern crate self as mcplan_sim;
+#[cfg(test)]
+#[path = "../tests/common/mod.rs"]
+mod test_motions;
 
 pub use contact_log::{ContactLoss, ContactRecord, UnplannedContact};
 pub use control::{ControlInput, Controller, ControllerLaws, JointMode};
-pub use engine::{BodyMass, Engine, EngineContact, JointCommand};
+pub use engine::{BodyMass, Engine, EngineContact, JointCommand, Solid};
 pub use error::SimError;
 pub use mjcf::{MjcfKey, mjcf_document, mjcf_qpos, mjcf_qpos_names};
 pub use plan_clock::LandingWait;
 pub use plot::plot_svg;
+pub use reference::Reference;
 pub use report::{
-    CONFIGURATIONS_CSV, ContactForces, FORCES_CSV, Fall, JointTorque, JointTracking, SimulationReport, TimeSeries,
+    CONFIGURATIONS_CSV, ContactForces, FORCES_CSV, Fall, JointTorque, JointTracking, SimulationReport, SimulationTimings,
+    TimeSeries,
 };
 pub use run::{initial_configuration, planned_configurations, simulate};
+pub use sensed::SensedContacts;
 pub use settings::{
     Actuation, CollisionGeometry, ControllerGains, EngineKind, GravityCompensation, ImpedanceGains, PidGains, Push,
     SimulationSettings,
 };
+pub use state::{Commanded, SimulationContext, SimulationState};
