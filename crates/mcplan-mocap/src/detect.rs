@@ -580,7 +580,9 @@ pub fn detect(
                     warnings.push(format!("{foot} not in the mapping: not added at the {which} state"));
                     continue;
                 };
-                if merged[state].2.iter().any(|&r| runs[r].0 == c) {
+                // One state is both the initial and the goal state of a short clip: a foot
+                // added as the initial one is not added again.
+                if merged[state].2.iter().any(|&r| runs[r].0 == c) || extra[state].iter().any(|h| h.link == foot) {
                     continue;
                 }
                 let Some(s) = all[c].samples[frame] else {
