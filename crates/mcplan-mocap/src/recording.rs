@@ -233,7 +233,8 @@ impl Recording {
         if let Some(i) = self.times.windows(2).position(|w| w[1] <= w[0]) {
             return bad(format!("times do not increase at frame {}", i + 1));
         }
-        for (k, t) in self.points.iter().enumerate() {
+        let mut names = std::collections::HashSet::new();
+        for t in &self.points {
             if t.samples.len() != self.times.len() {
                 return bad(format!(
                     "track {:?} has {} samples for {} frames",
@@ -242,7 +243,7 @@ impl Recording {
                     self.times.len()
                 ));
             }
-            if self.points[..k].iter().any(|o| o.name == t.name) {
+            if !names.insert(t.name.as_str()) {
                 return bad(format!("point {:?} appears twice", t.name));
             }
         }

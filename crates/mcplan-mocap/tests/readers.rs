@@ -346,3 +346,89 @@ fn y_up_becomes_z_up_by_a_rotation_keeping_x() {
     }
     assert_eq!(LengthUnit::parse("furlong"), None);
 }
+
+/// Issue 23: a short row or an unknown length unit is an error in every reader that has rows
+/// or units (generic CSV: `generic_csv_reads_points_and_rejects_ragged_rows`; BVH:
+/// `bvh_malformed_files_name_the_line`; DeepMimic: a frame of the wrong width).
+#[test]
+fn short_rows_and_unknown_units_are_errors() {
+    let opts = ReadOptions::default();
+    // Motive: frame 5 with 9 of its 49 cells; Length Units "Cubits"; no Length Units at all.
+    let motive = text("optitrack_motive_v121_sample_take.csv");
+    let mut lines: Vec<String> = motive.lines().map(String::from).collect();
+    let frame_row = lines.iter().position(|l| l.starts_with("Frame,")).unwrap();
+    let row = &mut lines[frame_row + 1 + 5];
+    *row = row.split(',').take(9).collect::<Vec<_>>().join(",");
+    let m = one_line(
+        read_bytes("x.csv", lines.join("\n").as_bytes(), &opts).unwrap_err(),
+        "9 of the 49 cells",
+    );
+    assert!(m.contains(&format!("line {}", frame_row + 1 + 5 + 1)), "{m}");
+    let cubits = motive.replacen("Length Units,Meters", "Length Units,Cubits", 1);
+    one_line(read_bytes("x.csv", cubits.as_bytes(), &opts).unwrap_err(), "\"Cubits\"");
+    let told = ReadOptions {
+        units: Some(LengthUnit::Metre),
+        ..ReadOptions::default()
+    };
+    assert_eq!(read_bytes("x.csv", cubits.as_bytes(), &told).unwrap().frames(), 250);
+    let unsaid = motive.replacen("Length Units,Meters,", "", 1);
+    let r = read_bytes("x.csv", unsaid.as_bytes(), &opts).unwrap();
+    assert!(r.notes.iter().any(|n| n.contains("no Length Units")), "{:?}", r.notes);
+    // TRC: a row cut after 9 cells; Units "cubits".
+    let trc = text("opensim_gait2392_subject01_walk1.trc");
+    let mut lines: Vec<String> = trc.lines().map(String::from).collect();
+    lines[10] = lines[10].split('\t').take(9).collect::<Vec<_>>().join("\t");
+    one_line(
+        read_bytes("x.trc", lines.join("\n").as_bytes(), &opts).unwrap_err(),
+        "line 11: 9 cells, 41 markers need 125",
+    );
+    let cubits = trc.replacen("\t41\tmm", "\t41\tcubits", 1);
+    one_line(read_bytes("x.trc", cubits.as_bytes(), &opts).unwrap_err(), "\"cubits\"");
+    // C3D: POINT:UNITS "cu" instead of "mm".
+    let mut c3d = bytes("cmu_85_12_breakdance_long.c3d");
+    let at = c3d.windows(5).position(|w| w == b"UNITS").unwrap();
+    let mm = at + c3d[at..].windows(2).position(|w| w == b"mm").unwrap();
+    c3d[mm..mm + 2].copy_from_slice(b"cu");
+    one_line(read_bytes("x.c3d", &c3d, &opts).unwrap_err(), "POINT:UNITS \"cu\"");
+}
+
+/// `levels` JOINT blocks nested in each other (`width` = 1) or side by side under the root.
+fn bvh_of(levels: usize, nested: bool) -> String {
+    let mut s = String::from("HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n");
+    for k in 0..levels {
+        s += &format!("JOINT j{k}\n{{\nOFFSET 0 0.001 0\nCHANNELS 0\nEnd Site\n{{\nOFFSET 0 0 0\n}}\n");
+        if !nested {
+            s += "}\n";
+        }
+    }
+    if nested {
+        s += &"}\n".repeat(levels);
+    }
+    s + "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0\n"
+}
+
+/// Issue 23: 100 000 nested JOINT blocks got no answer in 20 s (each name was compared with
+/// every earlier one). Now the nesting stops at a limit with a message, and the same count of
+/// joints side by side parses (linear; `benches/detect.rs` measures the scaling).
+#[test]
+fn bvh_nesting_has_a_limit_and_many_joints_parse() {
+    let e = parse_bvh(&bvh_of(100_000, true)).unwrap_err();
+    one_line(
+        e,
+        &format!("nested deeper than {}", mcplan_mocap::readers::bvh::MAX_BVH_DEPTH),
+    );
+    let deepest = parse_bvh(&bvh_of(mcplan_mocap::readers::bvh::MAX_BVH_DEPTH - 1, true)).unwrap();
+    assert_eq!(deepest.joints.len(), 1 + 2 * 255);
+    let wide = parse_bvh(&bvh_of(100_000, false)).unwrap();
+    assert_eq!(wide.joints.len(), 1 + 200_000);
+    assert_eq!(wide.joints[2].name, "j0_End");
+    // Many end sites of one joint get distinct names, one joint named like one of them is
+    // still a duplicate.
+    let mut sites = String::from("HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n");
+    sites += &"End Site\n{\nOFFSET 0 0 0\n}\n".repeat(3);
+    let three = parse_bvh(&(sites.clone() + "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0\n")).unwrap();
+    let names: Vec<&str> = three.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, ["r", "r_End", "r_End2", "r_End3"]);
+    let clash = sites + "JOINT r_End2\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0\n";
+    one_line(parse_bvh(&clash).unwrap_err(), "\"r_End2\" defined twice");
+}

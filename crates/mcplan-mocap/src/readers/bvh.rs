@@ -130,11 +130,17 @@ fn parse_number(t: &str) -> Option<f64> {
     t.parse::<f64>().ok().filter(|v| v.is_finite())
 }
 
-/// Parses BVH text. Errors name the line.
+/// Deepest joint nesting accepted. A human skeleton is about 10 deep (hips to finger tip);
+/// this leaves room for any rig while keeping forward kinematics and the round trip linear.
+pub const MAX_BVH_DEPTH: usize = 256;
+
+/// Parses BVH text. Errors name the line. Time is linear in the text's length.
 pub fn parse_bvh(text: &str) -> Result<Bvh, MocapError> {
     let mut tok = Tokens::new(text);
     tok.expect("HIERARCHY")?;
     let mut joints: Vec<BvhJoint> = Vec::new();
+    let mut names: std::collections::HashSet<String> = std::collections::HashSet::new();
+    let mut end_sites: std::collections::HashMap<usize, usize> = std::collections::HashMap::new();
     // An explicit stack rather than recursion: deep nesting in a hostile file cannot overflow.
     let mut stack: Vec<usize> = Vec::new();
     let mut started = false;
@@ -149,8 +155,13 @@ pub fn parse_bvh(text: &str) -> Result<Bvh, MocapError> {
                     )));
                 }
                 started = true;
+                if stack.len() == MAX_BVH_DEPTH {
+                    return Err(MocapError::Bvh(format!(
+                        "line {line}: joints nested deeper than {MAX_BVH_DEPTH}"
+                    )));
+                }
                 let name = tok.take("a joint name")?.to_string();
-                if joints.iter().any(|j| j.name == name) {
+                if !names.insert(name.clone()) {
                     return Err(MocapError::Bvh(format!("line {line}: joint {name:?} defined twice")));
                 }
                 tok.expect("{")?;
@@ -204,12 +215,14 @@ pub fn parse_bvh(text: &str) -> Result<Bvh, MocapError> {
                 ];
                 tok.expect("}")?;
                 let base = format!("{}_End", joints[parent].name);
+                // The next free suffix per joint, so many end sites stay linear.
+                let k = end_sites.entry(parent).or_insert(1);
                 let mut name = base.clone();
-                let mut k = 2;
-                while joints.iter().any(|j| j.name == name) {
+                while names.contains(&name) {
+                    *k += 1;
                     name = format!("{base}{k}");
-                    k += 1;
                 }
+                names.insert(name.clone());
                 joints.push(BvhJoint {
                     name,
                     parent: Some(parent),

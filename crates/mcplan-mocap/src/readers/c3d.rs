@@ -310,12 +310,16 @@ pub fn read_c3d(bytes: &[u8], options: &ReadOptions) -> Result<Recording, MocapE
     let unit = match (options.units, file_unit) {
         (Some(u), _) => u,
         (None, Some(u)) => u,
-        (None, None) => {
-            rec.notes.push(format!(
-                "POINT:UNITS {:?} not understood; assumed mm",
-                units_text.trim()
-            ));
+        // Without the parameter, the C3D convention (and every writer we know) is mm.
+        (None, None) if units_text.trim().trim_matches('\0').is_empty() => {
+            rec.notes.push("no POINT:UNITS: assumed mm".into());
             LengthUnit::Millimetre
+        }
+        (None, None) => {
+            return Err(err(format!(
+                "POINT:UNITS {:?} not understood (expected mm, cm, m or in); set `units` in the mapping",
+                units_text.trim()
+            )));
         }
     };
     let screen_up = p.y_screen.map(|c| c.iter().collect::<String>());

@@ -77,6 +77,16 @@ pub fn read_motive(text: &str, options: &ReadOptions) -> Result<Recording, Mocap
     if data.is_empty() {
         return Err(err("no data row"));
     }
+    // Motive writes every cell of a frame (an untracked one empty): a short row is a cut or
+    // damaged file, not missing markers.
+    if let Some(i) = data.iter().position(|r| r.len() != axes.len()) {
+        return Err(err(format!(
+            "line {}: {} of the {} cells of the axis row (a short or long row)",
+            axis_row + 2 + i + 1,
+            data[i].len(),
+            axes.len()
+        )));
+    }
     let number = |i: usize, c: usize| -> Result<f64, MocapError> {
         let s = data[i].get(c).map_or("", |s| s.as_str());
         if s.is_empty() {
@@ -139,13 +149,20 @@ pub fn read_motive(text: &str, options: &ReadOptions) -> Result<Recording, Mocap
     if empty > 0 {
         rec.notes.push(format!("{empty} points are never tracked"));
     }
-    let units_text = metadata.get("Length Units").copied().unwrap_or("");
-    let unit = match (options.units, LengthUnit::parse(units_text)) {
-        (Some(u), _) | (None, Some(u)) => u,
+    let units_text = metadata.get("Length Units").copied();
+    let unit = match (options.units, units_text.map(LengthUnit::parse)) {
+        (Some(u), _) | (None, Some(Some(u))) => u,
         (None, None) => {
+            // Exports before 1.2 have no such key; Motive's default unit is the metre.
             rec.notes
                 .push("no Length Units: assumed metres (Motive's default)".into());
             LengthUnit::Metre
+        }
+        (None, Some(None)) => {
+            return Err(err(format!(
+                "Length Units {:?} not understood (expected Meters, Centimeters, Millimeters or Inches); set `units` in the mapping",
+                units_text.unwrap_or_default()
+            )));
         }
     };
     rec.normalise(unit, options.up.unwrap_or(UpAxis::Y));

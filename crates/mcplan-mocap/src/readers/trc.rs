@@ -62,6 +62,17 @@ pub fn read_trc(text: &str, options: &ReadOptions) -> Result<Recording, MocapErr
             .ok()
             .filter(|v: &f64| v.is_finite())
             .ok_or_else(|| err(format!("line {}: time {:?} is not a number", i + 1, cell(1))))?;
+        // A missing marker is written as empty cells, so a row never has fewer cells than
+        // the markers need: a short row is a cut or damaged file.
+        if cells.len() < 2 + 3 * names.len() {
+            return Err(err(format!(
+                "line {}: {} cells, {} markers need {} (a short row)",
+                i + 1,
+                cells.len(),
+                names.len(),
+                2 + 3 * names.len()
+            )));
+        }
         let used = cells.iter().rposition(|c| !c.is_empty()).map_or(0, |k| k + 1);
         if used > 2 + 3 * names.len() {
             return Err(err(format!(
