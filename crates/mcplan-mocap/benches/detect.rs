@@ -41,3 +41,20 @@ fn read_and_detect(b: Bencher) {
         detect(&rec, &m, None, &settings).unwrap()
     });
 }
+
+/// A BVH hierarchy of `n` joints side by side under the root (each with an end site), one
+/// frame: the parse is linear in `n` (issue 23: each name was compared with every earlier one).
+fn wide_bvh(n: usize) -> String {
+    let mut s = String::from("HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n");
+    for k in 0..n {
+        s += &format!("JOINT j{k}\n{{\nOFFSET 0 0.001 0\nCHANNELS 0\nEnd Site\n{{\nOFFSET 0 0 0\n}}\n}}\n");
+    }
+    s + "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0\n"
+}
+
+#[divan::bench(args = [1_000, 10_000, 100_000], sample_count = 10)]
+fn parse_wide_bvh(b: Bencher, n: usize) {
+    let text = wide_bvh(n);
+    b.counter(ItemsCount::new(n))
+        .bench(|| mcplan_mocap::readers::bvh::parse_bvh(black_box(&text)).unwrap());
+}

@@ -35,7 +35,7 @@ pub use mapping::{
 };
 pub use policy::{ActionKind, DemoPolicy, PolicyEntry};
 pub use readers::{Format, read_bytes, read_file};
-pub use recording::{LengthUnit, OrientationTrack, ReadOptions, Recording, Track, UpAxis};
+pub use recording::{LengthUnit, MAX_RECORDING_SAMPLES, OrientationTrack, ReadOptions, Recording, Track, UpAxis};
 pub use surfaces::{InferredSurface, PlateauSettings, RestSeries, infer_surfaces};
 
 use mcplan_scene::Scene;

@@ -84,6 +84,12 @@ pub struct ReadOptions {
     pub character: Option<String>,
 }
 
+/// The most samples (tracks × frames, points and orientations) a recording may have:
+/// 2²⁵, some 90 times a 10 000-frame CMU BVH (38 points, 31 orientations) and at most about
+/// 2 GB of samples. A BVH, whose joints cost no bytes per frame, is checked before its
+/// forward kinematics.
+pub const MAX_RECORDING_SAMPLES: usize = 1 << 25;
+
 /// One named point over time, metres, world z up; a missing sample is `[NaN; 3]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Track {
@@ -221,6 +227,14 @@ impl Recording {
     /// as long as the time axis; unique names; at least one frame and one point.
     pub fn validate(&self) -> Result<(), MocapError> {
         let bad = |m: String| Err(MocapError::Detection(format!("{} recording: {m}", self.format)));
+        let samples = (self.points.len() + self.orientations.len()).saturating_mul(self.times.len());
+        if samples > MAX_RECORDING_SAMPLES {
+            return bad(format!(
+                "{samples} samples ({} tracks × {} frames), more than the limit of {MAX_RECORDING_SAMPLES}",
+                self.points.len() + self.orientations.len(),
+                self.times.len()
+            ));
+        }
         if self.times.is_empty() {
             return bad("no frame".into());
         }

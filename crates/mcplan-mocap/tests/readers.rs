@@ -371,6 +371,11 @@ fn short_rows_and_unknown_units_are_errors() {
         ..ReadOptions::default()
     };
     assert_eq!(read_bytes("x.csv", cubits.as_bytes(), &told).unwrap().frames(), 250);
+    let more = motive.replacen("Total Exported Frames,250", "Total Exported Frames,251", 1);
+    one_line(
+        read_bytes("x.csv", more.as_bytes(), &opts).unwrap_err(),
+        "Total Exported Frames is 251",
+    );
     let unsaid = motive.replacen("Length Units,Meters,", "", 1);
     let r = read_bytes("x.csv", unsaid.as_bytes(), &opts).unwrap();
     assert!(r.notes.iter().any(|n| n.contains("no Length Units")), "{:?}", r.notes);

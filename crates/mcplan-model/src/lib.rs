@@ -23,6 +23,7 @@ mod data;
 mod error;
 mod kinematics;
 mod model;
+mod plausibility;
 pub mod shape;
 pub mod testing;
 mod urdf;

@@ -2,7 +2,8 @@
 //!
 //! urdf-rs accepts cycles, duplicate names, two roots, unknown links, zero axes, NaN origins,
 //! negative masses and inverted limits, and overflows its stack on deeply nested XML
-//! (DESIGN.md §6). Every one of those is checked here before a [`Model`] exists.
+//! (DESIGN.md §6). Every one of those is checked here before a [`Model`] exists, and so is
+//! physical plausibility (`plausibility.rs`: inertias, moving joints that carry nothing).
 
 use std::collections::HashMap;
 
@@ -50,6 +51,7 @@ pub fn model_from_urdf(
     meshes: Option<&mut MeshLoader<'_>>,
 ) -> Result<Model, ModelError> {
     precheck_xml(xml)?;
+    crate::plausibility::check_finite_numbers(xml)?;
     let robot = urdf_rs::read_from_string(xml).map_err(|e| ModelError::Parse(one_line(&e.to_string())))?;
     build(&robot, options, meshes)
 }
@@ -300,6 +302,7 @@ fn build(
         return Err(ModelError::Cycle(crate::error::some_names(unreachable.into_iter())));
     }
     model.finish();
+    crate::plausibility::check_moving_subtrees(&model)?;
     Ok(model)
 }
 
@@ -342,6 +345,7 @@ fn add_link(
             link.name
         )));
     }
+    crate::plausibility::check_link_inertia(&link.name, mass, &tensor)?;
     if mass > 0.0 {
         let link_from_inertial = pose(&inertial.origin, &format!("inertial of link {:?}", link.name))?;
         let r = link_from_inertial.rotation.matrix();

@@ -28,6 +28,9 @@ pub enum SceneError {
         /// Its value.
         value: f64,
     },
+    /// More obstacles than [`crate::MAX_OBSTACLES`].
+    #[error("scene: {0} obstacles, more than the limit of {limit}", limit = crate::MAX_OBSTACLES)]
+    TooManyObstacles(usize),
     /// Two obstacles have the same name.
     #[error("scene: two obstacles are named {0:?}")]
     DuplicateObstacle(String),

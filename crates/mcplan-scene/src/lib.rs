@@ -26,5 +26,5 @@ mod surface;
 pub use builtin::{BUILTIN_SCENES, builtin, builtin_source};
 pub use error::SceneError;
 pub use obstacle::Obstacle;
-pub use scene::{GROUND, Goal, Ground, Scene, Start};
+pub use scene::{GROUND, Goal, Ground, MAX_OBSTACLES, Scene, Start};
 pub use surface::Surface;

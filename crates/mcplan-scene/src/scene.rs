@@ -10,6 +10,9 @@ use crate::error::SceneError;
 use crate::obstacle::Obstacle;
 use crate::surface::Surface;
 
+/// The most obstacles a scene may have (the shipped ones have one; every obstacle is a
+/// clearance pair for every link in every IK solve).
+pub const MAX_OBSTACLES: usize = 256;
 /// Name of the ground surface; no obstacle may use it.
 pub const GROUND: &str = "ground";
 
@@ -110,6 +113,9 @@ impl Scene {
                 finite(&format!("goal.center_xy[{i}]"), v)?;
             }
             positive("goal.radius", goal.radius)?;
+        }
+        if self.obstacles.len() > MAX_OBSTACLES {
+            return Err(SceneError::TooManyObstacles(self.obstacles.len()));
         }
         for (k, o) in self.obstacles.iter().enumerate() {
             check_name(&o.name)?;

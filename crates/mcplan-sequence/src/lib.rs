@@ -8,6 +8,12 @@ use std::collections::BTreeMap;
 use mcplan_math::pose::{BasePose, Configuration, QUATERNION_TOLERANCE};
 use serde::{Deserialize, Serialize};
 
+/// The most states a sequence may have (the shipped climb has 8; each is a key-frame
+/// optimisation and a transition to plan).
+pub const MAX_STATES: usize = 1000;
+/// The most contacts one state may hold (a robot has a handful of contact points).
+pub const MAX_CONTACTS_PER_STATE: usize = 64;
+
 /// Where a state is: on the ground, mixed (ground and obstacle), on the obstacle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum StateLabel {
@@ -153,9 +159,21 @@ impl ContactSequence {
         if self.states.is_empty() {
             return bad("no state".into());
         }
+        if self.states.len() > MAX_STATES {
+            return bad(format!(
+                "{} states, more than the limit of {MAX_STATES}",
+                self.states.len()
+            ));
+        }
         for (i, s) in self.states.iter().enumerate() {
             if s.contacts.is_empty() {
                 return bad(format!("state {i} has no contact"));
+            }
+            if s.contacts.len() > MAX_CONTACTS_PER_STATE {
+                return bad(format!(
+                    "state {i} has {} contacts, more than the limit of {MAX_CONTACTS_PER_STATE}",
+                    s.contacts.len()
+                ));
             }
             for (k, c) in s.contacts.iter().enumerate() {
                 if s.contacts[..k].iter().any(|o| o.name == c.name) {

@@ -51,7 +51,7 @@ pub use plot::plot_svg;
 pub use report::{
     CONFIGURATIONS_CSV, ContactForces, FORCES_CSV, Fall, JointTorque, JointTracking, SimulationReport, TimeSeries,
 };
-pub use run::{initial_configuration, planned_configurations, simulate};
+pub use run::{MAX_SIMULATED_DURATION, initial_configuration, planned_configurations, simulate};
 pub use settings::{
     Actuation, CollisionGeometry, ControllerGains, EngineKind, GravityCompensation, ImpedanceGains, PidGains, Push,
     SimulationSettings,

@@ -88,6 +88,10 @@ pub fn planned_configurations(robot: &Robot, motion: &Motion, times: &[f64]) -> 
     Ok(out)
 }
 
+/// The longest motion [`simulate`] runs (s): an hour of simulated time, nine times the thesis
+/// climb (392 s), about 15 minutes of computing at the climb's five times real time.
+pub const MAX_SIMULATED_DURATION: f64 = 3600.0;
+
 /// Runs `motion` for `robot` in `scene` with `settings` and reports the outcome.
 ///
 /// The motion's joint spline is the reference at every control tick (exact at any rate);
@@ -101,6 +105,15 @@ pub fn simulate(
     settings: &SimulationSettings,
 ) -> Result<SimulationReport, SimError> {
     settings.validate()?;
+    if !(motion.duration <= MAX_SIMULATED_DURATION) {
+        return Err(SimError::Motion {
+            robot: robot.profile.name.clone(),
+            reason: format!(
+                "it lasts {} s, more than the {MAX_SIMULATED_DURATION} s a simulation may run (MAX_SIMULATED_DURATION)",
+                motion.duration
+            ),
+        });
+    }
     let q0 = initial_configuration(robot, motion)?;
     let mut engine: Box<dyn Engine> = match settings.engine {
         EngineKind::Rapier => crate::rapier::boxed(robot, scene, &q0, settings)?,

@@ -5,7 +5,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::MocapError;
-use crate::recording::{LengthUnit, OrientationTrack, ReadOptions, Recording, Track, UpAxis};
+use crate::recording::{LengthUnit, MAX_RECORDING_SAMPLES, OrientationTrack, ReadOptions, Recording, Track, UpAxis};
 
 /// One BVH channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -464,6 +464,12 @@ pub fn read_bvh(text: &str, options: &ReadOptions) -> Result<Recording, MocapErr
     let frames = bvh.motion.len() - skip;
     if frames == 0 {
         return Err(MocapError::Bvh("no frame after the T-pose".into()));
+    }
+    let tracks = bvh.joints.len() + bvh.joints.iter().filter(|j| !j.end_site).count();
+    if tracks.saturating_mul(frames) > MAX_RECORDING_SAMPLES {
+        return Err(MocapError::Bvh(format!(
+            "{tracks} tracks × {frames} frames is more than the limit of {MAX_RECORDING_SAMPLES} samples"
+        )));
     }
     let times = (skip..bvh.motion.len()).map(|i| i as f64 * bvh.frame_time).collect();
     let mut rec = Recording::new("bvh", times);

@@ -13,8 +13,9 @@ use std::path::Path;
 use crate::MocapError;
 use crate::recording::{ReadOptions, Recording};
 
-/// Files larger than this are refused before reading (no recording here comes near it).
-pub const MAX_FILE_BYTES: u64 = 1 << 30;
+/// Files larger than this are refused before reading: 256 MiB, some 60 times the largest
+/// shipped recording (a 3.9 MB BVH), and what the text readers hold in memory stays a few GB.
+pub const MAX_FILE_BYTES: u64 = 256 << 20;
 
 /// A recording's file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -92,7 +93,11 @@ pub fn read_file(path: &Path, options: &ReadOptions) -> Result<Recording, MocapE
     if meta.len() > MAX_FILE_BYTES {
         return Err(MocapError::Io {
             path: path.display().to_string(),
-            reason: format!("{} bytes is larger than the {} byte limit", meta.len(), MAX_FILE_BYTES),
+            reason: format!(
+                "{} bytes is larger than the {} byte limit for recordings (MAX_FILE_BYTES)",
+                meta.len(),
+                MAX_FILE_BYTES
+            ),
         });
     }
     let bytes = std::fs::read(path).map_err(io)?;

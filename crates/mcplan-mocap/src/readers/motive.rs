@@ -77,6 +77,14 @@ pub fn read_motive(text: &str, options: &ReadOptions) -> Result<Recording, Mocap
     if data.is_empty() {
         return Err(err("no data row"));
     }
+    if let Some(declared) = metadata.get("Total Exported Frames")
+        && declared.parse::<usize>().ok() != Some(data.len())
+    {
+        return Err(err(format!(
+            "Total Exported Frames is {declared} but the file has {} frame rows (truncated?)",
+            data.len()
+        )));
+    }
     // Motive writes every cell of a frame (an untracked one empty): a short row is a cut or
     // damaged file, not missing markers.
     if let Some(i) = data.iter().position(|r| r.len() != axes.len()) {
