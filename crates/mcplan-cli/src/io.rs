@@ -5,12 +5,33 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use mcplan_robot::{Robot, RobotProfile, builtin, builtin_sources};
 
-/// Reads a whole text file, naming it in the error.
-pub fn read_text(path: &Path) -> Result<String> {
+/// The largest text input read (a profile, URDF, scene, mapping, sequence, IK problem,
+/// settings file or plan folder's `motion.json`): 64 MiB. The thesis climb's `motion.json` is
+/// 0.4 MB; a URDF is further bounded by `MAX_URDF_BYTES`, a recording by its own reader.
+pub const MAX_TEXT_BYTES: u64 = 64 << 20;
+/// The largest collision mesh read (COMAN's largest STL is 0.7 MB).
+pub const MAX_MESH_BYTES: u64 = 64 << 20;
+
+/// The file's size, refused over `limit` bytes with a message naming the limit.
+fn checked_size(path: &Path, limit: u64, what: &str) -> Result<()> {
     let meta = std::fs::metadata(path).with_context(|| format!("cannot read {}", path.display()))?;
     if meta.is_dir() {
         bail!("{} is a directory, expected a file", path.display());
     }
+    if meta.len() > limit {
+        bail!(
+            "{} is {} bytes, more than the {} MiB limit for {what}",
+            path.display(),
+            meta.len(),
+            limit >> 20
+        );
+    }
+    Ok(())
+}
+
+/// Reads a whole text file, naming it in the error.
+pub fn read_text(path: &Path) -> Result<String> {
+    checked_size(path, MAX_TEXT_BYTES, "input files (MAX_TEXT_BYTES)")?;
     std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
@@ -121,6 +142,7 @@ fn mesh_loader(urdf_path: &Path) -> impl FnMut(&str) -> Result<Vec<u8>, String> 
         .unwrap_or_else(|| PathBuf::from("."));
     move |name: &str| {
         let p = resolve_mesh(&urdf_dir, name);
+        checked_size(&p, MAX_MESH_BYTES, "meshes (MAX_MESH_BYTES)").map_err(|e| format!("{e:#}"))?;
         std::fs::read(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
     }
 }

@@ -106,3 +106,29 @@ fn a_missing_or_mismatched_exact_geometry_is_a_clear_error() {
     let line = run("other.toml", "coman_no_xtion.urdf");
     assert!(line.contains("same bodies and joints"), "{line}");
 }
+
+/// Issue 23: a URDF whose link has a negative inertia was printed and exited 0.
+#[test]
+fn a_negative_inertia_is_refused() {
+    let s = Sandbox::new();
+    let dir = util::assets().join("models/coman");
+    let urdf = std::fs::read_to_string(dir.join("coman_no_forearms_capsules.urdf"))
+        .unwrap()
+        .replacen(r#"ixx="0.0051032982""#, r#"ixx="-0.0051032982""#, 1);
+    s.write("neg.urdf", &urdf);
+    let profile = std::fs::read_to_string(dir.join("coman.toml"))
+        .unwrap()
+        .replace("coman_no_forearms_capsules.urdf", "neg.urdf")
+        .replace(
+            "exact_collision_urdf = \"",
+            &format!("exact_collision_urdf = \"{}/", dir.display()),
+        );
+    let p = s.write("neg.toml", &profile);
+    let r = s.run(&["robot", "info", p.to_str().unwrap()]);
+    assert_eq!(r.code, 1);
+    let line = r.error_line();
+    assert!(
+        line.contains("has an impossible inertia") && line.contains("not positive definite"),
+        "{line}"
+    );
+}

@@ -148,6 +148,14 @@ fn missing_or_malformed_plan_folders_are_one_line_errors() {
             .to_string();
         assert!(needles.iter().all(|n| line.contains(n)), "{file}: {line}");
     }
+    // Longer than a simulation may run (issue 23): refused before the engine is built.
+    s.write("long/motion.json", &serde_json::to_string(&hold_home(3601.0)).unwrap());
+    let line = s.run(&["simulate", "--plan", "long"]).error_line().to_string();
+    assert!(
+        line.contains("lasts 3601 s, more than the 3600 s a simulation may run (MAX_SIMULATED_DURATION)"),
+        "{line}"
+    );
+    assert!(!s.path("long/simulation.json").exists());
     let typo = s.write("typo_settings.json", "{\"gravity\": \"off\"}");
     let line = s
         .run(&["simulate", "--plan", "ok", "--settings", typo.to_str().unwrap()])

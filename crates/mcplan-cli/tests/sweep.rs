@@ -113,3 +113,45 @@ fn simulation_settings_reach_every_case_of_the_sweep() {
     assert!((1.0..5.0).contains(&fell), "{r:?}");
     assert!(r["lost_s"].parse::<f64>().unwrap() >= 0.0, "{r:?}");
 }
+
+/// Issue 23: the same sweep on one thread and on two gives the same CSV, save its one timing
+/// column, `real_time_factor` (wall clock). Kept cheap: one plan, two cases (as planned and
+/// friction 0.5), each shoved over in its first seconds so the simulations end early.
+#[test]
+fn one_thread_and_two_give_the_same_sweep() {
+    let s = Sandbox::new();
+    let shove = s.write(
+        "shove.json",
+        r#"{"pushes": [{"link": "DWYTorso", "force": [0, 400, 0], "start": 1.0, "duration": 0.5}]}"#,
+    );
+    let sweep = |jobs: &str| {
+        let csv = s.path(&format!("sweep{jobs}.csv"));
+        s.run(&[
+            "sweep",
+            "--heights=0.275",
+            "--frictions=0.5",
+            "--start-offsets",
+            "--box-offsets",
+            "--sim-settings",
+            shove.to_str().unwrap(),
+            "--jobs",
+            jobs,
+            "--out",
+            csv.to_str().unwrap(),
+        ])
+        .ok();
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let timing = header.iter().position(|h| *h == "real_time_factor").unwrap();
+        text.lines()
+            .map(|l| {
+                let mut cells: Vec<&str> = l.split(',').collect();
+                cells.remove(timing);
+                cells.join(",")
+            })
+            .collect::<Vec<_>>()
+    };
+    let (one, two) = (sweep("1"), sweep("2"));
+    assert_eq!(one.len(), 3, "{one:?}");
+    assert_eq!(one, two);
+}

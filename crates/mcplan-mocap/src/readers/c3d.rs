@@ -336,9 +336,18 @@ pub fn read_c3d(bytes: &[u8], options: &ReadOptions) -> Result<Recording, MocapE
         let mut samples = Vec::with_capacity(frames);
         for i in 0..frames {
             let m = &p.points[i][j];
-            if m.residual < 0.0 || !m.point.iter().all(|v| v.is_finite()) {
+            if m.residual < 0.0 {
                 samples.push([f64::NAN; 3]);
                 missing += 1;
+            } else if !(m.residual.is_finite() && m.point.iter().all(|v| v.is_finite())) {
+                // A tracked sample (residual ≥ 0) must be a place: a NaN here is damage, not
+                // a gap (writers mark gaps with a negative residual).
+                return Err(err(format!(
+                    "frame {}, point {name:?}: {:?} with residual {} is not finite",
+                    i + 1,
+                    m.point,
+                    m.residual
+                )));
             } else {
                 samples.push(m.point.map(f64::from));
             }

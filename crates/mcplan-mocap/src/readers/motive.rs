@@ -95,6 +95,16 @@ pub fn read_motive(text: &str, options: &ReadOptions) -> Result<Recording, Mocap
             axes.len()
         )));
     }
+    // Every cell of a frame is a number or empty, the columns read below and the rest
+    // (marker quality, mean error) alike: a NaN anywhere is a damaged export.
+    for (i, row) in data.iter().enumerate() {
+        if let Some(bad) = row
+            .iter()
+            .find(|c| !c.is_empty() && !c.parse::<f64>().is_ok_and(f64::is_finite))
+        {
+            return Err(err(format!("line {}: {bad:?} is not a number", axis_row + 2 + i + 1)));
+        }
+    }
     let number = |i: usize, c: usize| -> Result<f64, MocapError> {
         let s = data[i].get(c).map_or("", |s| s.as_str());
         if s.is_empty() {

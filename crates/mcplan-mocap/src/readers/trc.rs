@@ -51,6 +51,7 @@ pub fn read_trc(text: &str, options: &ReadOptions) -> Result<Recording, MocapErr
     }
     let mut times = Vec::new();
     let mut samples: Vec<Vec<[f64; 3]>> = vec![Vec::new(); names.len()];
+    let mut width: Option<usize> = None;
     for (i, line) in lines.iter().enumerate().skip(5) {
         if line.trim().is_empty() {
             continue;
@@ -73,6 +74,17 @@ pub fn read_trc(text: &str, options: &ReadOptions) -> Result<Recording, MocapErr
                 2 + 3 * names.len()
             )));
         }
+        // Every row as wide as the first: a cell lost inside a row shifts every later value.
+        if let Some(w) = width
+            && w != cells.len()
+        {
+            return Err(err(format!(
+                "line {}: {} cells, the first data row has {w} (a short or long row)",
+                i + 1,
+                cells.len()
+            )));
+        }
+        width = Some(cells.len());
         let used = cells.iter().rposition(|c| !c.is_empty()).map_or(0, |k| k + 1);
         if used > 2 + 3 * names.len() {
             return Err(err(format!(
