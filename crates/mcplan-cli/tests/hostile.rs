@@ -78,7 +78,7 @@ proptest! {
         let seed = &seeds[seed.index(seeds.len())];
         if let Some(bytes) = mutate(reader, seed, m) {
             if let Err(e) = judge(reader, &bytes, m.must_refuse()) {
-                prop_assert!(false, "{m:?}: {e}");
+                prop_assert!(false, "{m:?} at {}: {e}", hostile_input::first_difference(seed, &bytes));
             }
         }
     }

@@ -197,6 +197,11 @@ impl ContactSequence {
             {
                 return bad(format!("state {i}: posture of {name} is not finite ({v})"));
             }
+            if let Some(base) = &s.base
+                && let Err(e) = base.to_iso()
+            {
+                return bad(format!("state {i}: base pose: {e}"));
+            }
         }
         Ok(())
     }

@@ -393,19 +393,21 @@ fn number_tokens(reader: Reader, b: &[u8]) -> Vec<std::ops::Range<usize>> {
         Syntax::Xml => b.windows(2).position(|w| w == b"?>").map_or(0, |p| p + 2),
         _ => 0,
     };
-    // TOML: skip comments and strings. XML: numbers are attribute values, inside quotes.
+    // TOML, JSON: skip comments and strings. XML: numbers are attribute values, in quotes.
     let (mut in_string, mut in_comment) = (false, false);
     let mut i = first_line;
     while i < b.len() {
         let c = b[i];
         match c {
             b'\n' => in_comment = false,
-            b'"' if !in_comment && matches!(syntax, Syntax::Toml | Syntax::Xml) => in_string = !in_string,
+            b'"' if !in_comment && syntax != Syntax::Binary && (i == 0 || b[i - 1] != b'\\') => {
+                in_string = !in_string && matches!(syntax, Syntax::Toml | Syntax::Xml | Syntax::Json)
+            }
             b'#' if syntax == Syntax::Toml && !in_string => in_comment = true,
             _ => {}
         }
         let wanted = match syntax {
-            Syntax::Toml => !in_string && !in_comment,
+            Syntax::Toml | Syntax::Json => !in_string && !in_comment,
             Syntax::Xml => in_string,
             _ => true,
         };
@@ -705,6 +707,26 @@ fn short_row(syntax: Syntax, seed: &[u8], lines: &[usize], at: u32) -> Option<Ve
     }
 }
 
+/// Where `mutated` departs from `seed`: the line around the first differing byte, for
+/// failure messages.
+pub fn first_difference(seed: &[u8], mutated: &[u8]) -> String {
+    let at = seed
+        .iter()
+        .zip(mutated)
+        .position(|(a, b)| a != b)
+        .unwrap_or(seed.len().min(mutated.len()));
+    let start = mutated[..at.min(mutated.len())]
+        .iter()
+        .rposition(|&c| c == b'\n')
+        .map_or(0, |p| p + 1);
+    let end = mutated[start..]
+        .iter()
+        .position(|&c| c == b'\n')
+        .map_or(mutated.len(), |e| start + e);
+    let line = String::from_utf8_lossy(&mutated[start..end.min(start + 200)]);
+    format!("byte {at}, line {:?}", line)
+}
+
 /// Reads `bytes` and judges the outcome: `Err` says what was wrong (an accepted mutation
 /// that must be refused, an error of more than one line, an empty error).
 pub fn judge(reader: Reader, bytes: &[u8], must_refuse: bool) -> Result<(), String> {
@@ -733,7 +755,8 @@ pub fn fuzz_one(reader: Reader, data: &[u8]) {
         let seed = &seeds[rest.first().copied().unwrap_or(0) as usize % seeds.len()];
         let m = Mutation::from_bytes(rest.get(1..).unwrap_or(&[]));
         let Some(bytes) = mutate(reader, seed, m) else { return };
-        (bytes, m.must_refuse(), format!("{m:?}"))
+        let what = format!("{m:?} at {}", first_difference(seed, &bytes));
+        (bytes, m.must_refuse(), what)
     };
     if let Err(e) = judge(reader, &bytes, must_refuse) {
         panic!("{what}: {e}");
