@@ -76,10 +76,29 @@ proptest! {
         let reader = READERS[k];
         let seeds = reader.seeds();
         let seed = &seeds[seed.index(seeds.len())];
-        if let Some(bytes) = mutate(reader, seed, m) {
-            if let Err(e) = judge(reader, &bytes, m.must_refuse()) {
-                prop_assert!(false, "{m:?} at {}: {e}", hostile_input::first_difference(seed, &bytes));
-            }
+        if let Some(bytes) = mutate(reader, seed, m)
+            && let Err(e) = judge(reader, &bytes, m.must_refuse())
+        {
+            prop_assert!(false, "{m:?} at {}: {e}", hostile_input::first_difference(seed, &bytes));
         }
     }
+}
+
+/// Every fuzz finding, kept as a regression (`hostile_input/regressions/READER-what`, the
+/// fuzz input as libFuzzer saved it), replays cleanly.
+#[test]
+fn fuzz_findings_stay_fixed() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/hostile_input/regressions");
+    let mut replayed = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let reader = READERS
+            .into_iter()
+            .find(|r| name.starts_with(&format!("{}-", r.name())))
+            .unwrap_or_else(|| panic!("{name}: names no reader"));
+        hostile_input::fuzz_one(reader, &std::fs::read(&path).unwrap());
+        replayed += 1;
+    }
+    assert!(replayed > 0);
 }

@@ -105,7 +105,7 @@ pub fn simulate(
     settings: &SimulationSettings,
 ) -> Result<SimulationReport, SimError> {
     settings.validate()?;
-    if !(motion.duration <= MAX_SIMULATED_DURATION) {
+    if motion.duration.is_nan() || motion.duration > MAX_SIMULATED_DURATION {
         return Err(SimError::Motion {
             robot: robot.profile.name.clone(),
             reason: format!(

@@ -184,17 +184,17 @@ impl Reader {
         let text = || std::str::from_utf8(bytes).map_err(|e| format!("not UTF-8: {e}"));
         let s = |e: &dyn std::fmt::Display| e.to_string();
         match self {
-            Reader::Urdf => robot_from(COMAN_PROFILE, &text()?),
+            Reader::Urdf => robot_from(COMAN_PROFILE, text()?),
             Reader::Profile => {
                 // The URDF the profile names, as the CLI reads it beside the profile.
                 let t = text()?;
-                let profile = mcplan_robot::RobotProfile::from_toml(&t).map_err(|e| s(&e))?;
+                let profile = mcplan_robot::RobotProfile::from_toml(t).map_err(|e| s(&e))?;
                 let urdf = match profile.urdf.as_str() {
                     "coman_no_forearms_capsules.urdf" => COMAN_URDF,
                     "coman_no_xtion_capsules.urdf" => COMAN29_URDF,
                     other => return Err(format!("cannot read {other}")),
                 };
-                robot_from(&t, urdf)
+                robot_from(t, urdf)
             }
             Reader::C3d | Reader::Bvh | Reader::Trc | Reader::Motive | Reader::Csv | Reader::DeepMimic => {
                 let name = match self {
@@ -208,36 +208,36 @@ impl Reader {
                     mcplan_mocap::read_bytes(name, bytes, &mcplan_mocap::ReadOptions::default()).map_err(|e| s(&e))?;
                 rec.validate().map_err(|e| s(&e))
             }
-            Reader::Mapping => mcplan_mocap::MappingProfile::from_toml(&text()?)
+            Reader::Mapping => mcplan_mocap::MappingProfile::from_toml(text()?)
                 .map(drop)
                 .map_err(|e| s(&e)),
-            Reader::Scene => mcplan_scene::Scene::from_toml(&text()?).map(drop).map_err(|e| s(&e)),
+            Reader::Scene => mcplan_scene::Scene::from_toml(text()?).map(drop).map_err(|e| s(&e)),
             Reader::Sequence => {
                 let t = text()?;
                 let seq = if t.trim_start().starts_with('{') {
-                    mcplan_plan::ContactSequence::from_json(&t)
+                    mcplan_plan::ContactSequence::from_json(t)
                 } else {
-                    mcplan_plan::ContactSequence::from_toml(&t)
+                    mcplan_plan::ContactSequence::from_toml(t)
                 };
                 seq.map(drop).map_err(|e| s(&e))
             }
             Reader::IkProblem => {
-                let spec = mcplan_ik::spec::IkProblemSpec::from_json(&text()?).map_err(|e| s(&e))?;
+                let spec = mcplan_ik::spec::IkProblemSpec::from_json(text()?).map_err(|e| s(&e))?;
                 if spec.robot != "coman" {
                     return Err(format!("unknown robot {:?}", spec.robot));
                 }
                 spec.resolve(coman()).map(drop).map_err(|e| s(&e))
             }
             Reader::PlanSettings => {
-                let value: serde_json::Value = serde_json::from_str(&text()?).map_err(|e| s(&e))?;
+                let value: serde_json::Value = serde_json::from_str(text()?).map_err(|e| s(&e))?;
                 let settings = mcplan_plan::PlanSettings::from_json_value(value).map_err(|e| s(&e))?;
                 settings.validate().map_err(|e| s(&e))
             }
             Reader::SimSettings => {
-                let settings: mcplan_sim::SimulationSettings = serde_json::from_str(&text()?).map_err(|e| s(&e))?;
+                let settings: mcplan_sim::SimulationSettings = serde_json::from_str(text()?).map_err(|e| s(&e))?;
                 settings.validate().map_err(|e| s(&e))
             }
-            Reader::PlanFolder => mcplan_trajectory::Motion::from_json(&text()?)
+            Reader::PlanFolder => mcplan_trajectory::Motion::from_json(text()?)
                 .map(drop)
                 .map_err(|e| s(&e)),
         }
@@ -512,7 +512,7 @@ fn truncate(syntax: Syntax, seed: &[u8], lines: &[usize], at: u32) -> Option<Vec
         // Inside the hierarchy, or inside a frame row (a value gone).
         Syntax::Bvh => {
             let motion = seed.windows(6).position(|w| w == b"MOTION")?;
-            if at % 2 == 0 {
+            if at.is_multiple_of(2) {
                 return cut(at as usize / 2 % motion);
             }
             let frame_time = seed.windows(11).position(|w| w == b"Frame Time:")?;

@@ -58,6 +58,13 @@ pub fn read_trc(text: &str, options: &ReadOptions) -> Result<Recording, MocapErr
         }
         let cells: Vec<&str> = line.split('\t').map(str::trim).collect();
         let cell = |k: usize| cells.get(k).copied().unwrap_or("");
+        if !cell(0).parse::<f64>().is_ok_and(f64::is_finite) {
+            return Err(err(format!(
+                "line {}: frame number {:?} is not a number",
+                i + 1,
+                cell(0)
+            )));
+        }
         let t: f64 = cell(1)
             .parse()
             .ok()
