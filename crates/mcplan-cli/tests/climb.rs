@@ -333,3 +333,49 @@ fn supports_roll_unless_fixed_supports_is_given() {
         both.stderr
     );
 }
+
+/// Issue 23: the same inputs and settings give the same plan folder, byte for byte, save
+/// `timings.json` (every wall time is there and nowhere else). Three key-frame iterations
+/// keep it cheap; the whole pipeline still runs.
+#[test]
+fn two_runs_write_byte_identical_plan_folders_but_for_their_timings() {
+    let s = Sandbox::new();
+    let run = |dir: &str| {
+        let out = s.path(dir);
+        s.run(&[
+            "climb",
+            "--stop",
+            "delta-objective",
+            "--max-iterations",
+            "3",
+            "--no-simulate",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .ok();
+        let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| {
+                let p = e.unwrap().path();
+                (
+                    p.file_name().unwrap().to_string_lossy().into_owned(),
+                    std::fs::read(&p).unwrap(),
+                )
+            })
+            .collect();
+        files.sort();
+        files
+    };
+    let (a, b) = (run("a"), run("b"));
+    let names: Vec<&str> = a.iter().map(|(n, _)| n.as_str()).collect();
+    assert!(
+        names.contains(&"timings.json") && names.contains(&"motion.json"),
+        "{names:?}"
+    );
+    assert_eq!(names, b.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>());
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        if name != "timings.json" {
+            assert!(x == y, "{name} differs between two runs");
+        }
+    }
+}

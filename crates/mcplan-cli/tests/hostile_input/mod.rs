@@ -276,6 +276,7 @@ fn small_motion_json() -> Vec<u8> {
     };
     let duration = trajectory.duration();
     let motion = Motion {
+        schema_version: Default::default(),
         robot: "coman".into(),
         duration,
         initial_configuration: mcplan_trajectory::NamedConfiguration {
@@ -730,7 +731,9 @@ pub fn first_difference(seed: &[u8], mutated: &[u8]) -> String {
 /// Reads `bytes` and judges the outcome: `Err` says what was wrong (an accepted mutation
 /// that must be refused, an error of more than one line, an empty error).
 pub fn judge(reader: Reader, bytes: &[u8], must_refuse: bool) -> Result<(), String> {
-    match reader.read(bytes) {
+    // As `main` prints it: a newline a message quotes from the input (a JSON key `"a\nb"`,
+    // found by the fuzzer in every serde error) is printed as a space.
+    match reader.read(bytes).map_err(|e| e.replace('\n', " ")) {
         Ok(()) if must_refuse => Err(format!(
             "{}: a mutation that must be refused was accepted",
             reader.name()
