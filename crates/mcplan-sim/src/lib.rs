@@ -66,8 +66,8 @@ pub use plan_clock::LandingWait;
 pub use plot::plot_svg;
 pub use reference::Reference;
 pub use report::{
-    CONFIGURATIONS_CSV, ContactForces, FORCES_CSV, Fall, JointTorque, JointTracking, SimulationReport, SimulationTimings,
-    TimeSeries,
+    CONFIGURATIONS_CSV, ContactForces, FORCES_CSV, Fall, JointTorque, JointTracking, SimulationReport,
+    SimulationTimings, TimeSeries,
 };
 pub use run::{initial_configuration, planned_configurations, simulate};
 pub use sensed::SensedContacts;
@@ -75,4 +75,4 @@ pub use settings::{
     Actuation, CollisionGeometry, ControllerGains, EngineKind, GravityCompensation, ImpedanceGains, PidGains, Push,
     SimulationSettings,
 };
-pub use state::{Commanded, SimulationContext, SimulationState};
+pub use state::{Commanded, MAX_SIMULATED_TIME, SimulationContext, SimulationState};

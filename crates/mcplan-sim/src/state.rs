@@ -30,7 +30,7 @@ use crate::{EngineKind, GravityCompensation, SimError, SimulationSettings};
 
 /// Longest run accepted (s): an hour of a quasi-static plan at 0.05 rad/s is far beyond any
 /// climb, and a bound keeps a corrupt duration from looping for days.
-const MAX_SIMULATED_TIME: f64 = 3600.0;
+pub const MAX_SIMULATED_TIME: f64 = 3600.0;
 
 /// What a run needs that does not change while it runs.
 pub struct SimulationContext<'a> {
@@ -94,7 +94,7 @@ impl<'a> SimulationContext<'a> {
         let schedule = SupportSchedule::new(robot, motion);
         let dt = settings.timestep();
         let total = motion.duration + settings.settle_time + schedule.clock(dt, settings.landing_wait).max_delay();
-        if total > MAX_SIMULATED_TIME {
+        if total.is_nan() || total > MAX_SIMULATED_TIME {
             return Err(SimError::Motion {
                 robot: robot.profile.name.clone(),
                 reason: format!(

@@ -310,12 +310,16 @@ pub fn read_c3d(bytes: &[u8], options: &ReadOptions) -> Result<Recording, MocapE
     let unit = match (options.units, file_unit) {
         (Some(u), _) => u,
         (None, Some(u)) => u,
-        (None, None) => {
-            rec.notes.push(format!(
-                "POINT:UNITS {:?} not understood; assumed mm",
-                units_text.trim()
-            ));
+        // Without the parameter, the C3D convention (and every writer we know) is mm.
+        (None, None) if units_text.trim().trim_matches('\0').is_empty() => {
+            rec.notes.push("no POINT:UNITS: assumed mm".into());
             LengthUnit::Millimetre
+        }
+        (None, None) => {
+            return Err(err(format!(
+                "POINT:UNITS {:?} not understood (expected mm, cm, m or in); set `units` in the mapping",
+                units_text.trim()
+            )));
         }
     };
     let screen_up = p.y_screen.map(|c| c.iter().collect::<String>());
@@ -332,9 +336,18 @@ pub fn read_c3d(bytes: &[u8], options: &ReadOptions) -> Result<Recording, MocapE
         let mut samples = Vec::with_capacity(frames);
         for i in 0..frames {
             let m = &p.points[i][j];
-            if m.residual < 0.0 || !m.point.iter().all(|v| v.is_finite()) {
+            if m.residual < 0.0 {
                 samples.push([f64::NAN; 3]);
                 missing += 1;
+            } else if !(m.residual.is_finite() && m.point.iter().all(|v| v.is_finite())) {
+                // A tracked sample (residual ≥ 0) must be a place: a NaN here is damage, not
+                // a gap (writers mark gaps with a negative residual).
+                return Err(err(format!(
+                    "frame {}, point {name:?}: {:?} with residual {} is not finite",
+                    i + 1,
+                    m.point,
+                    m.residual
+                )));
             } else {
                 samples.push(m.point.map(f64::from));
             }

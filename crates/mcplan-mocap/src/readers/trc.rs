@@ -51,17 +51,47 @@ pub fn read_trc(text: &str, options: &ReadOptions) -> Result<Recording, MocapErr
     }
     let mut times = Vec::new();
     let mut samples: Vec<Vec<[f64; 3]>> = vec![Vec::new(); names.len()];
+    let mut width: Option<usize> = None;
     for (i, line) in lines.iter().enumerate().skip(5) {
         if line.trim().is_empty() {
             continue;
         }
         let cells: Vec<&str> = line.split('\t').map(str::trim).collect();
         let cell = |k: usize| cells.get(k).copied().unwrap_or("");
+        if !cell(0).parse::<f64>().is_ok_and(f64::is_finite) {
+            return Err(err(format!(
+                "line {}: frame number {:?} is not a number",
+                i + 1,
+                cell(0)
+            )));
+        }
         let t: f64 = cell(1)
             .parse()
             .ok()
             .filter(|v: &f64| v.is_finite())
             .ok_or_else(|| err(format!("line {}: time {:?} is not a number", i + 1, cell(1))))?;
+        // A missing marker is written as empty cells, so a row never has fewer cells than
+        // the markers need: a short row is a cut or damaged file.
+        if cells.len() < 2 + 3 * names.len() {
+            return Err(err(format!(
+                "line {}: {} cells, {} markers need {} (a short row)",
+                i + 1,
+                cells.len(),
+                names.len(),
+                2 + 3 * names.len()
+            )));
+        }
+        // Every row as wide as the first: a cell lost inside a row shifts every later value.
+        if let Some(w) = width
+            && w != cells.len()
+        {
+            return Err(err(format!(
+                "line {}: {} cells, the first data row has {w} (a short or long row)",
+                i + 1,
+                cells.len()
+            )));
+        }
+        width = Some(cells.len());
         let used = cells.iter().rposition(|c| !c.is_empty()).map_or(0, |k| k + 1);
         if used > 2 + 3 * names.len() {
             return Err(err(format!(
