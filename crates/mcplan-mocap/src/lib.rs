@@ -31,7 +31,7 @@ pub use detect::{ContactRun, DetectedSurface, Detection, DetectionSettings, LEG_
 pub use error::MocapError;
 pub use mapping::{
     BUILTIN_MAPPINGS, ContactPointDef, ContactSample, FrameRef, MappingProfile, RecordingSettings, ResolvedContact,
-    ResolvedMapping, ResolvedSegment, SegmentDef, SegmentOrientation, ThirdAxis,
+    ResolvedMapping, ResolvedRoles, ResolvedSegment, Role, Roles, SegmentDef, SegmentOrientation, Side, ThirdAxis,
 };
 pub use policy::{ActionKind, DemoPolicy, PolicyEntry};
 pub use readers::{Format, read_bytes, read_file};

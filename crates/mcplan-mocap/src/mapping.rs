@@ -2,6 +2,9 @@
 //! planner's contact points (LHand … RFoot) and body frames (pelvis, shoulders, hips), and how
 //! to read the recording (units, up axis) when the file does not say.
 //!
+//! A `[roles]` table names the feet, pelvis and hips when the profile calls them otherwise
+//! ([`Roles`]).
+//!
 //! A contact point is the mean of its candidates: recorded points, or offsets from them in a
 //! segment's frame (the DeepMimic knee is a sphere on the shin, 4.5 cm below the joint). Its
 //! height for detection is the lowest candidate's, less `standoff`, the distance from that
@@ -33,6 +36,131 @@ pub struct MappingProfile {
     /// Body frame name (`pelvis`, `left_shoulder`, …) → its definition.
     #[serde(rename = "segment", default)]
     pub segments: BTreeMap<String, SegmentDef>,
+    /// Which contact points are the feet and which segments the pelvis and hips.
+    #[serde(default)]
+    pub roles: Roles,
+}
+
+/// A side of the body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// The demonstrator's left.
+    Left,
+    /// The demonstrator's right.
+    Right,
+}
+
+impl Side {
+    /// Left, then right: the order sides are reported in.
+    pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
+}
+
+/// The body parts detection treats specially, by the names the profile gives them: the feet
+/// are added at the initial and goal states (Algorithm 1 step 1), define the ground and are
+/// the start the detection is aligned to; the hips (else the pelvis) and feet measure the leg;
+/// the pelvis gives each phase's body pose. A name left out is the planner's (`LFoot`,
+/// `RFoot`) or the conventional segment name (`pelvis`, `left_hip`, `right_hip`), and the role
+/// is absent when the profile has no such point or segment; a name given must exist.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Roles {
+    /// The left foot's contact point (`[contact.NAME]`).
+    #[serde(default)]
+    pub left_foot: Option<String>,
+    /// The right foot's contact point.
+    #[serde(default)]
+    pub right_foot: Option<String>,
+    /// The pelvis segment (`[segment.NAME]`).
+    #[serde(default)]
+    pub pelvis: Option<String>,
+    /// The left hip segment.
+    #[serde(default)]
+    pub left_hip: Option<String>,
+    /// The right hip segment.
+    #[serde(default)]
+    pub right_hip: Option<String>,
+}
+
+impl Roles {
+    /// The contact point that is the `side` foot.
+    pub fn foot(&self, side: Side) -> &str {
+        match side {
+            Side::Left => self.left_foot.as_deref().unwrap_or("LFoot"),
+            Side::Right => self.right_foot.as_deref().unwrap_or("RFoot"),
+        }
+    }
+
+    /// The segment that is the `side` hip.
+    pub fn hip(&self, side: Side) -> &str {
+        match side {
+            Side::Left => self.left_hip.as_deref().unwrap_or("left_hip"),
+            Side::Right => self.right_hip.as_deref().unwrap_or("right_hip"),
+        }
+    }
+
+    /// The pelvis segment.
+    pub fn pelvis(&self) -> &str {
+        self.pelvis.as_deref().unwrap_or("pelvis")
+    }
+
+    /// Both feet, left then right.
+    pub fn feet(&self) -> [&str; 2] {
+        Side::BOTH.map(|s| self.foot(s))
+    }
+
+    /// Every name given explicitly must be one of the profile's contacts (feet) or segments.
+    fn validate(&self, profile: &MappingProfile) -> Result<(), MocapError> {
+        let contacts = [("left_foot", &self.left_foot), ("right_foot", &self.right_foot)];
+        for (role, name) in contacts {
+            if let Some(n) = name.as_deref().filter(|n| !profile.contacts.contains_key(*n)) {
+                return Err(MocapError::Mapping(format!("roles.{role}: no [contact.{n}]")));
+            }
+        }
+        let segments = [
+            ("pelvis", &self.pelvis),
+            ("left_hip", &self.left_hip),
+            ("right_hip", &self.right_hip),
+        ];
+        for (role, name) in segments {
+            if let Some(n) = name.as_deref().filter(|n| !profile.segments.contains_key(*n)) {
+                return Err(MocapError::Mapping(format!("roles.{role}: no [segment.{n}]")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A role resolved against a profile: its name, and its index among the resolved contact
+/// points (feet) or segments (pelvis, hips) when the profile has it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Role {
+    /// The name the profile gives it.
+    pub name: String,
+    /// Index into [`ResolvedMapping::contacts`] or [`ResolvedMapping::segments`].
+    pub index: Option<usize>,
+}
+
+/// The roles of a [`ResolvedMapping`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResolvedRoles {
+    /// Left and right foot (contact points).
+    pub feet: [Role; 2],
+    /// Left and right hip (segments).
+    pub hips: [Role; 2],
+    /// The pelvis (segment).
+    pub pelvis: Role,
+}
+
+impl ResolvedRoles {
+    /// The `side` foot.
+    pub fn foot(&self, side: Side) -> &Role {
+        &self.feet[side as usize]
+    }
+
+    /// The `side` hip.
+    pub fn hip(&self, side: Side) -> &Role {
+        &self.hips[side as usize]
+    }
 }
 
 /// Overrides for what the file does not say (or says wrongly).
@@ -159,7 +287,7 @@ impl MappingProfile {
                 return bad(format!("segment {name}: give `joint` or `triad`, not both"));
             }
         }
-        Ok(())
+        self.roles.validate(self)
     }
 
     /// What the reader should assume for this profile's recordings.
@@ -247,7 +375,24 @@ impl MappingProfile {
                 yaw_only: c.yaw_only,
             });
         }
-        Ok(ResolvedMapping { contacts, segments })
+        let contact = |name: &str| Role {
+            name: name.to_string(),
+            index: contacts.iter().position(|c| c.name == name),
+        };
+        let segment = |name: &str| Role {
+            name: name.to_string(),
+            index: segments.iter().position(|s| s.name == name),
+        };
+        let roles = ResolvedRoles {
+            feet: Side::BOTH.map(|s| contact(self.roles.foot(s))),
+            hips: Side::BOTH.map(|s| segment(self.roles.hip(s))),
+            pelvis: segment(self.roles.pelvis()),
+        };
+        Ok(ResolvedMapping {
+            contacts,
+            segments,
+            roles,
+        })
     }
 }
 
@@ -323,6 +468,8 @@ pub struct ResolvedMapping {
     pub contacts: Vec<ResolvedContact>,
     /// Body frames.
     pub segments: Vec<ResolvedSegment>,
+    /// The feet, hips and pelvis among them.
+    pub roles: ResolvedRoles,
 }
 
 /// One contact point at one frame.

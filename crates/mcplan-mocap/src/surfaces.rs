@@ -14,10 +14,11 @@ use crate::mapping::ContactSample;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlateauSettings {
-    /// Contact points whose rests define surfaces. The feet by default: hands and knees also
-    /// rest in the air (hands hanging at the hips or gripping bars, a shin marker 25 cm up
-    /// while standing), which would make false surfaces.
-    pub points: Vec<String>,
+    /// Contact points whose rests define surfaces; `None`: the mapping's feet
+    /// ([`Roles`](crate::Roles)). The feet by default because hands and knees also rest in
+    /// the air (hands hanging at the hips or gripping bars, a shin marker 25 cm up while
+    /// standing), which would make false surfaces.
+    pub points: Option<Vec<String>>,
     /// A resting sample moves slower than this (m/s).
     pub speed: f64,
     /// Histogram bin (m).
@@ -35,7 +36,7 @@ pub struct PlateauSettings {
 impl Default for PlateauSettings {
     fn default() -> Self {
         Self {
-            points: ["LFoot", "RFoot"].map(String::from).to_vec(),
+            points: None,
             speed: 0.25,
             bin: 0.02,
             min_rest: 0.3,
@@ -67,19 +68,17 @@ pub struct RestSeries<'a> {
     pub speeds: &'a [Option<f64>],
 }
 
-/// Finds rest plateaus. `dt` is the frame interval, `z_thresh` the contact height tolerance
-/// that decides which samples rest on a plateau. The result is sorted by height, ground first;
-/// empty when nothing rests long enough.
+/// Finds rest plateaus of `series` (the points chosen to define surfaces; `points` of the
+/// settings is the caller's to apply). `dt` is the frame interval, `z_thresh` the contact
+/// height tolerance that decides which samples rest on a plateau. The result is sorted by
+/// height, ground first; empty when nothing rests long enough.
 pub fn infer_surfaces(
     series: &[RestSeries<'_>],
     dt: f64,
     z_thresh: f64,
     settings: &PlateauSettings,
 ) -> Vec<InferredSurface> {
-    let chosen: Vec<&RestSeries<'_>> = series
-        .iter()
-        .filter(|s| settings.points.iter().any(|p| p == s.name))
-        .collect();
+    let chosen: Vec<&RestSeries<'_>> = series.iter().collect();
     let resting = |s: &RestSeries<'_>, i: usize| -> Option<ContactSample> {
         let v = s.speeds[i]?;
         (v < settings.speed).then_some(s.samples[i]?)

@@ -1,0 +1,1 @@
+//! The steps' postconditions on the synthetic fixture.
