@@ -28,8 +28,6 @@ mod runs;
 mod series;
 mod states;
 mod surfaces;
-#[cfg(test)]
-mod tests;
 
 use series::Series;
 

@@ -569,3 +569,73 @@ impl ResolvedMapping {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn recording() -> Recording {
+        let mut rec = Recording::new("csv", vec![0.0, 0.01]);
+        for name in ["a", "b", "c"] {
+            rec.points.push(crate::recording::Track {
+                name: name.into(),
+                samples: vec![[0.0; 3]; 2],
+            });
+        }
+        rec
+    }
+
+    #[test]
+    fn roles_default_to_the_conventional_names_and_may_be_renamed() {
+        let base = "name = \"m\"\n[contact.LFoot]\npoints = [\"a\"]\n[contact.sole]\npoints = [\"b\"]\n[segment.pelvis]\norigin = [\"c\"]\n[segment.hip_l]\norigin = [\"a\"]\n";
+        let m = MappingProfile::from_toml(base).unwrap().resolve(&recording()).unwrap();
+        fn index(r: &Role) -> (&str, Option<usize>) {
+            (r.name.as_str(), r.index)
+        }
+        assert_eq!(index(m.roles.foot(Side::Left)), ("LFoot", Some(0)));
+        assert_eq!(
+            index(m.roles.foot(Side::Right)),
+            ("RFoot", None),
+            "absent, not an error"
+        );
+        assert_eq!(index(&m.roles.pelvis), ("pelvis", Some(1)));
+        assert_eq!(index(m.roles.hip(Side::Left)), ("left_hip", None));
+        let renamed = format!("{base}[roles]\nright_foot = \"sole\"\nleft_hip = \"hip_l\"\n");
+        let m = MappingProfile::from_toml(&renamed)
+            .unwrap()
+            .resolve(&recording())
+            .unwrap();
+        assert_eq!(index(m.roles.foot(Side::Right)), ("sole", Some(1)));
+        assert_eq!(index(m.roles.hip(Side::Left)), ("hip_l", Some(0)));
+        assert_eq!(m.contacts[1].name, "sole");
+        assert_eq!(m.segments[0].name, "hip_l");
+        // A role given must exist; an unknown role is a typo.
+        for (roles, what) in [
+            ("left_foot = \"LHand\"", "roles.left_foot: no [contact.LHand]"),
+            ("pelvis = \"hip\"", "roles.pelvis: no [segment.hip]"),
+            ("right_hip = \"LFoot\"", "roles.right_hip: no [segment.LFoot]"),
+            ("head = \"c\"", "unknown field `head`"),
+        ] {
+            let e = MappingProfile::from_toml(&format!("{base}[roles]\n{roles}\n"))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.starts_with("mapping: ") && e.contains(what) && !e.contains('\n'),
+                "{roles}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_shipped_mapping_keeps_its_feet_pelvis_and_hips() {
+        for (name, text) in BUILTIN_MAPPINGS {
+            let p = MappingProfile::from_toml(text).unwrap();
+            assert_eq!(p.roles, Roles::default(), "{name} needs no [roles]");
+            assert_eq!(p.roles.feet(), ["LFoot", "RFoot"]);
+            assert!(p.roles.feet().iter().all(|f| p.contacts.contains_key(*f)), "{name}");
+            for s in [p.roles.pelvis(), p.roles.hip(Side::Left), p.roles.hip(Side::Right)] {
+                assert!(p.segments.contains_key(s), "{name}: {s}");
+            }
+        }
+    }
+}

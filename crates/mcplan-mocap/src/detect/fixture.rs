@@ -6,9 +6,14 @@
 
 use nalgebra::Vector3;
 
-use super::DetectionSettings;
+use super::feet::feet;
+use super::phases::{PhaseSpan, phases};
+use super::runs::{Runs, runs};
 use super::series::{Series, series};
+use super::surfaces::{Surfaces, surfaces};
+use super::{Context, DetectionSettings, Log};
 use crate::mapping::{MappingProfile, ResolvedMapping};
+use crate::policy::Held;
 use crate::recording::{Recording, Track};
 
 /// Frames of the fixture.
@@ -18,7 +23,7 @@ pub const BOX: f64 = 0.3;
 /// Where the left foot rests on the box.
 pub const FOOT_ON_BOX: [f64; 3] = [0.6, 0.1, BOX];
 /// Where the hand rests on the box.
-pub const HAND_ON_BOX: [f64; 3] = [0.7, 0.3, BOX];
+pub const HAND_ON_BOX: [f64; 3] = [0.65, 0.15, BOX];
 
 const MAPPING: &str = r#"
 name = "fixture"
@@ -98,4 +103,54 @@ pub fn fixture() -> Fixture {
 /// The contact point index of `name` in the fixture's mapping.
 pub fn point(f: &Fixture, name: &str) -> usize {
     f.map.contacts.iter().position(|c| c.name == name).unwrap()
+}
+
+impl Fixture {
+    /// The steps' context with `settings`.
+    pub fn cx<'a>(&'a self, settings: &'a DetectionSettings) -> Context<'a> {
+        Context {
+            rec: &self.rec,
+            map: &self.map,
+            series: &self.series,
+            settings,
+        }
+    }
+
+    /// The inferred surfaces (default settings).
+    pub fn surfaces(&self) -> Surfaces {
+        let settings = DetectionSettings::default();
+        surfaces(None, &self.map, &self.series, &settings, 0.01, &mut Vec::new()).unwrap()
+    }
+
+    /// The runs on the inferred surfaces.
+    pub fn runs(&self, surfaces: &Surfaces) -> Runs {
+        runs(
+            &self.series,
+            &surfaces.plain,
+            surfaces.ground_height,
+            &DetectionSettings::default(),
+            0.01,
+        )
+    }
+
+    /// The phases of the runs.
+    pub fn phases(&self, runs: &Runs) -> Vec<PhaseSpan> {
+        phases(runs, N, &DetectionSettings::default(), 0.01)
+    }
+
+    /// Every step up to the feet, with `settings`: surfaces, runs, phases, the feet added, and
+    /// what the feet step logged.
+    pub fn through_feet(&self, settings: &DetectionSettings) -> (Surfaces, Runs, Vec<PhaseSpan>, Vec<Vec<Held>>, Log) {
+        let (surfaces, mut log) = (
+            self.surfaces(),
+            Log {
+                notes: Vec::new(),
+                warnings: Vec::new(),
+            },
+        );
+        let runs = self.runs(&surfaces);
+        let phases = self.phases(&runs);
+        let extra = feet(&self.cx(settings), &phases, &runs, &surfaces, &mut log);
+        (surfaces, runs, phases, extra, log)
+    }
 }

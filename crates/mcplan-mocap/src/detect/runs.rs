@@ -164,3 +164,129 @@ pub(super) fn masked_gaps_next_to_contacts(
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixture::*;
+    use super::super::series::fixture::{DT, series_of};
+    use super::*;
+
+    /// Checks what the runs step promises: each point's runs are maximal, disjoint, in time
+    /// order, at least `min_contact` long, match the per-frame contacts, and hold the contact
+    /// test (within the release bounds of their surface's height, in its bounds, slow) at
+    /// their ends and but for breaks up to `min_break` long.
+    fn check(runs: &Runs, series: &[Series], surfaces: &[Surface], ground_height: f64) {
+        let s = DetectionSettings::default();
+        let min = (s.min_contact / DT).round() as usize;
+        for (c, on) in runs.on.iter().enumerate() {
+            let mine: Vec<&Run> = runs.list.iter().filter(|r| r.point == c).collect();
+            for w in mine.windows(2) {
+                assert!(w[0].frames[1] < w[1].frames[0], "overlap or disorder: {w:?}");
+            }
+            for (f, k) in on.iter().enumerate() {
+                let covering = mine.iter().filter(|r| r.frames[0] <= f && f <= r.frames[1]).count();
+                assert_eq!(covering, usize::from(k.is_some()), "point {c} frame {f}");
+            }
+            for r in &mine {
+                let [a, b] = r.frames;
+                assert!(b + 1 - a >= min, "{r:?} is shorter than min_contact");
+                assert!(on[a..=b].iter().all(|k| *k == Some(r.surface)));
+                assert!(a == 0 || on[a - 1] != Some(r.surface), "{r:?} is not maximal");
+                assert!(
+                    b + 1 == on.len() || on[b + 1] != Some(r.surface),
+                    "{r:?} is not maximal"
+                );
+                let sf = &surfaces[r.surface];
+                assert_eq!(r.position[2], sf.height - ground_height);
+                let holds = |f: usize| {
+                    let (Some(x), Some(v)) = (series[c].samples[f], series[c].speeds[f]) else {
+                        return false;
+                    };
+                    let above = x.height - sf.height;
+                    above < s.z_release
+                        && above > -s.z_below
+                        && v < s.speed_release
+                        && sf.contains_xy([x.position.x, x.position.y], -s.bounds_margin)
+                };
+                assert!(holds(a) && holds(b), "{r:?}");
+                let mut broken = 0;
+                for f in a..=b {
+                    broken = if holds(f) { 0 } else { broken + 1 };
+                    assert!(broken <= (s.min_break / DT).round() as usize, "{r:?} at frame {f}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_fixtures_runs_are_the_rests_on_ground_and_box() {
+        let f = fixture();
+        let surfaces = f.surfaces();
+        let runs = f.runs(&surfaces);
+        check(&runs, &f.series, &surfaces.plain, surfaces.ground_height);
+        let of = |name: &str| -> Vec<([usize; 2], usize)> {
+            let c = point(&f, name);
+            runs.list
+                .iter()
+                .filter(|r| r.point == c)
+                .map(|r| (r.frames, r.surface))
+                .collect()
+        };
+        assert_eq!(of("RFoot"), [([0, N - 1], 0)], "standing all along");
+        let left = of("LFoot");
+        assert_eq!(left.len(), 2, "{left:?}");
+        assert_eq!(left[0].1, 0, "first on the ground");
+        // Coming down at 0.4 m/s, it touches below z_thresh (0.05 m) from frame 38.
+        assert_eq!(left[0].0[0], 38, "{left:?}");
+        assert!((150..=153).contains(&left[0].0[1]), "{left:?}");
+        assert_eq!((left[1].0[1], left[1].1), (N - 1, 1), "then on the box to the end");
+        // It lands at frame 200, and is slow enough within the speed window (3 frames).
+        assert!((200..=203).contains(&left[1].0[0]), "{left:?}");
+        let hand = of("LHand");
+        assert_eq!(hand.len(), 1, "on the box only, not resting in the air: {hand:?}");
+        assert!(hand[0].0[0] >= 240 && hand[0].0[1] <= 340 && hand[0].1 == 1, "{hand:?}");
+        let on_box = runs
+            .list
+            .iter()
+            .find(|r| r.point == point(&f, "LFoot") && r.surface == 1)
+            .unwrap();
+        assert!(
+            (on_box.position[0] - FOOT_ON_BOX[0]).abs() < 1e-9 && (on_box.position[1] - FOOT_ON_BOX[1]).abs() < 1e-9
+        );
+    }
+
+    #[test]
+    fn a_short_break_is_closed_and_a_short_touch_dropped() {
+        let ground = [Surface {
+            name: mcplan_scene::GROUND.into(),
+            height: 0.0,
+            center_xy: [0.0, 0.0],
+            half_extents_xy: None,
+            yaw: 0.0,
+            friction: 0.8,
+        }];
+        // On the ground with a 2-frame hop at frames 40–41: the speed gate breaks the contact
+        // for 8 frames, shorter than min_break.
+        let hop: Vec<Option<[f64; 3]>> = (0..100)
+            .map(|f| Some([0.0, 0.0, if (40..42).contains(&f) { 0.2 } else { 0.0 }]))
+            .collect();
+        // In the air but for frames 60–69 on the ground: slow for 4 frames only.
+        let touch: Vec<Option<[f64; 3]>> = (0..100)
+            .map(|f| Some([0.0, 0.0, if (60..70).contains(&f) { 0.0 } else { 0.3 }]))
+            .collect();
+        // A 0.3 s gap in a rest: never bridged (the samples are missing).
+        let gap: Vec<Option<[f64; 3]>> = (0..100)
+            .map(|f| (!(40..70).contains(&f)).then_some([0.0, 0.0, 0.0]))
+            .collect();
+        let series = [series_of(&hop), series_of(&touch), series_of(&gap)];
+        let runs = runs(&series, &ground, 0.0, &DetectionSettings::default(), DT);
+        check(&runs, &series, &ground, 0.0);
+        let frames: Vec<(usize, [usize; 2])> = runs.list.iter().map(|r| (r.point, r.frames)).collect();
+        assert_eq!(frames, [(0, [0, 99]), (2, [0, 36]), (2, [73, 99])]);
+        // The gap is next to both of its runs: reported.
+        assert_eq!(
+            masked_gaps_next_to_contacts(&runs, &series, &DetectionSettings::default(), DT),
+            [(2, [40, 69])]
+        );
+    }
+}

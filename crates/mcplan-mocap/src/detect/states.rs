@@ -196,3 +196,107 @@ pub(super) fn sequence(
         .map_err(|e| MocapError::Detection(format!("the detected sequence is invalid: {e}")))?;
     Ok(sequence)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::DetectionSettings;
+    use super::super::fixture::*;
+    use super::*;
+
+    #[test]
+    fn every_states_contacts_are_the_ones_held_over_its_frames() {
+        let f = fixture();
+        let settings = DetectionSettings::default();
+        let (surfaces, runs, phases, extra, _) = f.through_feet(&settings);
+        let cx = f.cx(&settings);
+        let mut warnings = Vec::new();
+        let out = states(&cx, &phases, &runs, &extra, &surfaces, &mut warnings);
+        assert!(warnings.is_empty(), "every phase has a contact: {warnings:?}");
+        assert_eq!(out.states.len(), phases.len());
+        assert_eq!(out.phases.len(), phases.len());
+        for (i, span) in phases.iter().enumerate() {
+            let (state, phase) = (&out.states[i], &out.phases[i]);
+            let [a, b] = span.frames;
+            assert_eq!(phase.frames, [a, b]);
+            assert_eq!(phase.time, [f.rec.times[a], f.rec.times[b]]);
+            // The contacts: the phase's runs, each overlapping it, and the feet added.
+            let mut expected: Vec<(String, String)> = Vec::new();
+            for run in span.runs.iter().map(|&r| &runs.list[r]) {
+                assert!(run.frames[0] <= b && a <= run.frames[1], "{run:?} is outside {a}–{b}");
+                expected.push((
+                    f.map.contacts[run.point].name.clone(),
+                    surfaces.plain[run.surface].name.clone(),
+                ));
+            }
+            expected.extend(extra[i].iter().map(|h| (h.link.clone(), h.surface.clone())));
+            expected.sort();
+            let got: Vec<(String, String)> = state
+                .contacts
+                .iter()
+                .map(|c| (c.name.clone(), c.surface.clone()))
+                .collect();
+            assert_eq!(got, expected, "frames {a}–{b}");
+            assert_eq!(
+                phase.contacts,
+                got.iter().map(|(l, s)| format!("{l}@{s}")).collect::<Vec<_>>()
+            );
+            let on_ground = got.iter().filter(|(_, s)| s == GROUND).count();
+            let label = match on_ground {
+                0 => StateLabel::O,
+                k if k == got.len() => StateLabel::G,
+                _ => StateLabel::M,
+            };
+            assert_eq!(state.label, label, "frames {a}–{b}");
+            // The pelvis, at the phase's middle frame, above the ground.
+            let (p, q) = phase.pelvis.unwrap();
+            let pv = f.rec.points[3].samples[(a + b) / 2];
+            assert_eq!(p, [pv[0], pv[1], pv[2] - surfaces.ground_height]);
+            assert_eq!(q, None, "the fixture's pelvis has no orientation");
+        }
+        let actions: Vec<&str> = out.states.iter().map(|s| s.action.as_str()).collect();
+        // The left foot added in the air at the start and its landing are the same links in
+        // both states, so the rule of steps 13–15 reports a move of the one that moved most:
+        // neither did (the added foot is placed where it lands, straight below).
+        assert_eq!(
+            actions,
+            [
+                "start",
+                "move RFoot 0.00 m",
+                "lift LFoot",
+                "place LFoot on plateau1",
+                "place LHand on plateau1",
+                "lift LHand"
+            ]
+        );
+        assert_eq!(out.policy.entries.len(), out.states.len());
+        let seq = sequence(&cx, out.states, &surfaces, "fixture").unwrap();
+        assert!((seq.obstacle_height.unwrap() - BOX).abs() < 1e-3);
+        assert!(seq.description.ends_with("with the fixture mapping"));
+    }
+
+    #[test]
+    fn a_phase_without_contact_is_left_out_and_no_state_is_an_error() {
+        let f = fixture();
+        let settings = DetectionSettings::default();
+        let surfaces = f.surfaces();
+        let runs = f.runs(&surfaces);
+        let flight = [PhaseSpan {
+            frames: [0, N - 1],
+            runs: Vec::new(),
+        }];
+        let mut warnings = Vec::new();
+        let out = states(
+            &f.cx(&settings),
+            &flight,
+            &runs,
+            &[Vec::new()],
+            &surfaces,
+            &mut warnings,
+        );
+        assert!(out.states.is_empty() && out.phases.is_empty());
+        assert_eq!(warnings.len(), 1);
+        assert!(warnings[0].starts_with("frames 0–399: no contact"), "{warnings:?}");
+        let e = sequence(&f.cx(&settings), out.states, &surfaces, "fixture").unwrap_err();
+        assert_eq!(e.to_string(), "detection: no contact detected in any frame");
+    }
+}

@@ -121,3 +121,103 @@ fn inferred(
         .collect();
     Ok(Surfaces::new(list, g))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixture::*;
+    use super::*;
+
+    #[test]
+    fn a_box_top_is_found_at_the_height_the_foot_rests_at() {
+        let f = fixture();
+        let s = f.surfaces();
+        assert_eq!(
+            s.detected.len(),
+            2,
+            "ground and the box, not the hand resting in the air"
+        );
+        assert!(
+            s.ground_height.abs() < 1e-3,
+            "the feet stand at z = 0: {}",
+            s.ground_height
+        );
+        let top = &s.detected[1];
+        assert!(top.inferred && top.surface.name != mcplan_scene::GROUND);
+        assert!(
+            (top.height_above_ground - BOX).abs() < 1e-3,
+            "{}",
+            top.height_above_ground
+        );
+        assert!(top.surface.contains_xy([FOOT_ON_BOX[0], FOOT_ON_BOX[1]], 0.0));
+        assert!(
+            !top.surface.contains_xy([0.0, -0.1], 0.0),
+            "the standing foot is not on the box"
+        );
+        // The left foot rests on the box from frame 200 to the end (minus the speed window).
+        assert!(top.rest_frames >= 190 && top.rest_frames <= 200, "{}", top.rest_frames);
+        assert_eq!(s.plain.len(), 2);
+        assert_eq!(s.plain[1], top.surface);
+    }
+
+    #[test]
+    fn the_feet_are_found_by_their_roles_not_their_names() {
+        let renamed = r#"
+            name = "renamed"
+            [contact.left_sole]
+            points = ["lf"]
+            [contact.right_sole]
+            points = ["rf"]
+            [contact.LHand]
+            points = ["lh"]
+            [roles]
+            left_foot = "left_sole"
+            right_foot = "right_sole"
+        "#;
+        let s = fixture_with(renamed).surfaces();
+        assert_eq!(s.detected.len(), 2);
+        assert!((s.detected[1].height_above_ground - BOX).abs() < 1e-3);
+        // Without the roles, the mapping has no feet to infer surfaces from.
+        let f = fixture_with(renamed.split("[roles]").next().unwrap());
+        let e = surfaces(
+            None,
+            &f.map,
+            &f.series,
+            &DetectionSettings::default(),
+            0.01,
+            &mut Vec::new(),
+        )
+        .err()
+        .unwrap();
+        assert!(
+            e.to_string()
+                .contains("[\"LFoot\", \"RFoot\"], none of which the mapping defines"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_scene_gives_its_surfaces_and_ground() {
+        let f = fixture();
+        let scene = mcplan_scene::builtin("thesis_simulation").unwrap();
+        let s = surfaces(
+            Some(&scene),
+            &f.map,
+            &f.series,
+            &DetectionSettings::default(),
+            0.01,
+            &mut Vec::new(),
+        )
+        .unwrap();
+        assert_eq!(s.ground_height, scene.ground.height);
+        assert_eq!(s.plain, scene.surfaces());
+        for d in &s.detected {
+            assert!(!d.inferred);
+            assert_eq!(d.height_above_ground, d.surface.height - scene.ground.height);
+        }
+        assert!(
+            s.detected
+                .iter()
+                .any(|d| d.surface.name == "box.top" && (d.height_above_ground - 0.275).abs() < 1e-12)
+        );
+    }
+}

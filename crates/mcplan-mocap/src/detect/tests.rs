@@ -1,1 +1,0 @@
-//! The steps' postconditions on the synthetic fixture.
