@@ -25,8 +25,9 @@ use util::Sandbox;
 
 const SCENES: [&str; 3] = ["thesis_simulation", "experiment_025", "experiment_031"];
 
-/// The file the goldens leave out: wall times.
-const TIMINGS: &str = "timings.json";
+/// The files the goldens leave out: wall times, and the report, a view of the artifacts
+/// compared here (its own determinism is tested in tests/report.rs).
+const LEFT_OUT: [&str; 2] = ["timings.json", "report.html"];
 
 /// Relative tolerance of numbers (and absolute, below 1).
 const TOLERANCE: f64 = 1e-9;
@@ -111,7 +112,7 @@ fn files(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n != TIMINGS)
+        .filter(|n| !LEFT_OUT.contains(&n.as_str()))
         .collect();
     names.sort();
     names
