@@ -10,6 +10,11 @@ mod util;
 
 use util::Sandbox;
 
+/// Held by whatever loads the cores in this binary while the browser's load time is measured:
+/// the report must be ready within 5 s, a limit for a page, not for a page sharing two cores
+/// with the sweep's simulations.
+static CORES: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Climbs `scene_name` into a plan folder (`plan` in the returned sandbox) and checks it.
 fn check(scene_name: &str) -> Sandbox {
     let s = Sandbox::new();
@@ -96,6 +101,7 @@ fn the_thesis_climb_executes_in_simulation_at_0_25_0_275_and_0_31_m() {
     // The shipped climb's report in a browser, once the simulations no longer load the cores
     // (the unsimulated report: tests/report.rs).
     if let Some(s) = shipped {
+        let _alone = CORES.lock().unwrap_or_else(|e| e.into_inner());
         browser::check_simulated_report(&s.path("plan"));
     }
 }
@@ -103,6 +109,7 @@ fn the_thesis_climb_executes_in_simulation_at_0_25_0_275_and_0_31_m() {
 /// `mcplan sweep`: a box 5 cm higher than planned is reported honestly, whatever happens.
 #[test]
 fn a_box_five_centimetres_higher_than_planned_is_reported_honestly() {
+    let _cores = CORES.lock().unwrap_or_else(|e| e.into_inner());
     let s = Sandbox::new();
     let csv = s.path("sweep.csv");
     let run = s.run(&[
