@@ -148,11 +148,12 @@ fn missing_or_malformed_plan_folders_are_one_line_errors() {
             .to_string();
         assert!(needles.iter().all(|n| line.contains(n)), "{file}: {line}");
     }
-    // Longer than a simulation may run (issue 23): refused before the engine is built.
+    // Longer than a simulation may run (issue 23; 3601 s and the 1 s of settling): refused
+    // before the engine is built.
     s.write("long/motion.json", &serde_json::to_string(&hold_home(3601.0)).unwrap());
     let line = s.run(&["simulate", "--plan", "long"]).error_line().to_string();
     assert!(
-        line.contains("3601 s of motion, landing waits and settling is more than the simulator's 3600 s"),
+        line.contains("3602 s of motion, landing waits and settling is more than the simulator's 3600 s"),
         "{line}"
     );
     assert!(!s.path("long/simulation.json").exists());
