@@ -26,7 +26,7 @@ fn main() {
     let ctx = PlanningContext::new(&robot, &scene).expect("context");
     let mut ws = Workspace::new(&robot.model);
     let mut first = None;
-    println!("call,ms,rss_kib,duration_s");
+    println!("call,ms,rss_kib,duration_s,keyframe_ms,motion_ms,validation_ms,motion_ik_solves,motion_ik_iterations");
     for call in 0..n {
         let start = Instant::now();
         let p = plan(&ctx, &mut ws, &demo, &settings).expect("the thesis climb plans");
@@ -34,6 +34,15 @@ fn main() {
         let duration = p.motion.motion.duration;
         let reference = *first.get_or_insert(duration);
         assert_eq!(duration, reference, "call {call} planned another motion");
-        println!("{call},{ms:.1},{},{duration}", rss_kib());
+        let (t, s) = (&p.timings, &p.stats);
+        println!(
+            "{call},{ms:.1},{},{duration},{:.1},{:.1},{:.1},{},{}",
+            rss_kib(),
+            t.keyframes_ms,
+            t.motion_ms,
+            t.validation_ms,
+            s.motion_ik_solves,
+            s.motion_ik_iterations
+        );
     }
 }

@@ -136,9 +136,13 @@ impl Default for MotionSettings {
             free_clearance: 0.005,
             max_joint_step: 0.05,
             pelvis_iterations: 12,
+            // 100, not the IK's default 200: about 12 % of the thesis climb's solves circle
+            // (the trust region takes every step; BENCHMARKS.md) until the limit, and took
+            // 84 % of its iterations. Their answer at 100 holds as well: the three shipped
+            // scenes validate and simulate to success (BENCHMARKS.md, "whole thesis plan").
             ik: IkBudget {
                 tolerance: 1e-5,
-                max_iterations: 200,
+                max_iterations: 100,
             },
             hold_tolerance: 1e-3,
             rolling_supports: true,

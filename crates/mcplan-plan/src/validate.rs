@@ -5,7 +5,7 @@
 //! penetration of the obstacles or the ground
 //! other than at contact points, no self-penetration, and the clearance of the free links.
 
-use mcplan_geometry::{CollisionModel, ShapeRef, proximity};
+use mcplan_geometry::{CollisionModel, RobotShapeId, ShapeRef, proximity};
 use mcplan_model::configuration::set_base_pose;
 use mcplan_model::math::pose::QUATERNION_TOLERANCE;
 use mcplan_model::math::{Vec3, iso_from_quat, log3, quat_from_xyzw};
@@ -180,6 +180,7 @@ pub fn validate(
     let mut report = ValidationReport::empty(times.len(), settings.rate_hz);
     let mut sampler = Sampler::new(ctx.model(), motion);
     let mut rolling = vec![None; resolved.phases.len()];
+    let mut shape_origins = Vec::with_capacity(ctx.collisions.robot_shapes().len());
     for &t in &times {
         let (q, vel) = sampler.at(motion, &resolved.columns, t)?;
         check_joints(&mut report, ctx.model(), motion, &resolved.columns, q, vel, t);
@@ -190,7 +191,7 @@ pub fn validate(
         check_supports(&mut report, ctx, motion, &resolved.phases, &kin, &mut rolling, t);
         let touching = touching_bodies(ctx, motion, &resolved.phases, t);
         check_obstacles(&mut report, ctx, &kin, &touching, t);
-        check_self_collisions(&mut report, ctx, &kin, t)?;
+        check_self_collisions(&mut report, ctx, &kin, &mut shape_origins, t)?;
     }
     judge(&mut report, settings);
     Ok(report)
@@ -423,22 +424,29 @@ fn check_obstacles(
 }
 
 /// The overlap of the robot's own shapes at `t` (capsules), confirmed on the exact geometry
-/// (mesh hulls) when the robot has it.
+/// (mesh hulls) when the robot has it. `origins` is scratch for each shape's world origin,
+/// placed once per sample rather than once per pair (a shape is in up to 20 pairs).
 fn check_self_collisions(
     report: &mut ValidationReport,
     ctx: &PlanningContext<'_>,
     kin: &mcplan_model::Kinematics<'_>,
+    origins: &mut Vec<Vec3>,
     t: f64,
 ) -> Result<(), PlanError> {
     let cm = &ctx.collisions;
+    origins.clear();
+    origins.extend((0..cm.robot_shapes().len()).map(|s| {
+        cm.world_from_shape(kin, ShapeRef::Robot(RobotShapeId(s)))
+            .translation
+            .vector
+    }));
     for &(a, b) in ctx.self_pairs(SelfPairClass::NonAdjacent) {
         let (sa, sb) = (ShapeRef::Robot(a), ShapeRef::Robot(b));
-        let (wa, wb) = (cm.world_from_shape(kin, sa), cm.world_from_shape(kin, sb));
         let (ra, rb) = (
             cm.robot_shapes()[a.0].bounding_radius(),
             cm.robot_shapes()[b.0].bounding_radius(),
         );
-        if (wa.translation.vector - wb.translation.vector).norm() > ra + rb {
+        if (origins[a.0] - origins[b.0]).norm() > ra + rb {
             continue;
         }
         if let Some(p) = proximity(cm, kin, sa, sb, 0.0)? {
