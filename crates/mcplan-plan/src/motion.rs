@@ -72,10 +72,9 @@ pub struct MotionSettings {
     pub centring_margin: f64,
     /// Where the pelvis loop stops short of `centring_margin` (its pull towards the
     /// ellipse's centre blocked), the CoM row itself is raised to this margin, or halfway
-    /// to it, before the contacts break (m; at most `centring_margin` turns it off). On the
-    /// thesis climb the loop leaves the CoM 5 mm inside at the second foot's lift; raised
-    /// (to 1.3 / 2.0 / 1.5 cm at 0.25 / 0.275 / 0.31 m), the simulated supports are lost
-    /// 1.9 / 1.3 / 3.6 s in all, against 3.5 / 4.0 / 4.4 s (rapier, measured 2026-12-24).
+    /// to it, before the contacts break (m; at most `centring_margin` turns it off): the
+    /// raise finds the sideways shift the loop's pull never asks for. What it buys in
+    /// simulation: BENCHMARKS.md, "Design findings per crate".
     pub break_margin: f64,
     /// Along a move's arc the CoM keeps the margin it reached at the transition posture, up
     /// to this (m): the moving limb's weight would otherwise drag it to `com_margin` from
@@ -104,17 +103,14 @@ pub struct MotionSettings {
     /// a fixed centre, which slides them (see `motion/rolling.rs`). On by default: a knee or
     /// an elbow turning in place slides 3–4 cm on the thesis climb, which the validation's
     /// slip check refuses and a simulated knee does not do (it rolls forward 2–3.5 cm while
-    /// the second foot pivots on its toe, and the robot rocks off a forearm). Measured in
-    /// rapier at 0.25 / 0.275 / 0.31 m: planned supports lost 3.7 / 4.0 / 4.4 s in all,
-    /// against 8.0 / 5.8 / 12.3 s with fixed centres. Costs one IK solve per posture.
+    /// the second foot pivots on its toe, and the robot rocks off a forearm). Costs one IK
+    /// solve per posture; the simulated comparison is in BENCHMARKS.md.
     pub rolling_supports: bool,
     /// With `rolling_supports`, a point support alone on its link (a knee) does not turn
     /// about the surface's normal either: a knee is the shank lying along the box, a line
-    /// contact that turns only by sliding its length over it. Off by default, measured in
-    /// rapier: the plan turns the left knee 1 rad while the right leg swings up; held, the
-    /// last knee lands (0.3 s lost instead of 1.8 s), but the forearms rock more at the
-    /// second foot's lift: 2.7 / 3.4 / 41 s lost in all at 0.25 / 0.275 / 0.31 m, against
-    /// 1.9 / 1.3 / 3.6 s (without `break_margin` the climb at 0.31 m falls).
+    /// contact that turns only by sliding its length over it. Off by default: held, the
+    /// last knee lands better but the forearms rock more at the second foot's lift
+    /// (BENCHMARKS.md, "Design findings per crate").
     pub hold_spin: bool,
     /// Timing of the trajectory (v_max = 0.05 rad/s).
     pub trajectory: TrajectorySettings,

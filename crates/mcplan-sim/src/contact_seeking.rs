@@ -79,12 +79,8 @@ pub const LOAD_TIME: f64 = 2.0;
 pub const PRESS_RELEASE: f64 = 5.0;
 
 /// Least force load holding keeps on a touching point support (N): a hand or elbow that
-/// carries nothing has no recent load to hold, and lifts at the first rock. With the links
-/// beside the contacts colliding as their meshes, at 8 N the thesis climb loses nothing at
-/// 0.25 / 0.275 / 0.31 m, and 29.7 s over the twelve sweep cases that end on the box. Measured
-/// with hulls on every link without a contact: 0 / 0 / 0.14 s at 5 N; at 0.31 m, 0.37 s at
-/// 3 N and 0 at 10 N; over the sweep, 28.6 s at 8 N and 29.3 s at 5 N. Tuned first with the
-/// upper arms' capsules on the box beside the elbows (5 N: 0.2 / 0 / 2.8 s).
+/// carries nothing has no recent load to hold, and lifts at the first rock. The value and
+/// the alternatives tried: BENCHMARKS.md, "Design findings per crate" (`contact_seeking.rs`).
 pub const PRELOAD: f64 = 8.0;
 
 /// Fastest press of an unloading support (m/s).
