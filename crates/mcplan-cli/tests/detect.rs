@@ -39,11 +39,18 @@ fn the_playground_climb_prints_its_table_and_writes_json_and_toml() {
             mcplan_plan::ContactSequence::from_toml(&text).unwrap()
         };
         assert_eq!(seq.source, "cmu_01_08_playground_climb_iclone.bvh");
-        let states = table
+        let rows: Vec<&str> = table
             .lines()
             .filter(|l| l.split_whitespace().next().is_some_and(|w| w.parse::<usize>().is_ok()))
-            .count();
-        assert_eq!(seq.states.len(), states);
+            .collect();
+        assert_eq!(seq.states.len(), rows.len());
+        // Each written state keeps the frames and times the table prints for it.
+        for (state, row) in seq.states.iter().zip(&rows) {
+            let r = state.recorded.expect("a detected state carries its recorded span");
+            let printed: Vec<&str> = row.split_whitespace().skip(1).take(2).collect();
+            assert_eq!(printed[0], format!("{}–{}", r.frames[0], r.frames[1]), "{row}");
+            assert_eq!(printed[1], format!("{:.3}–{:.3}", r.time[0], r.time[1]), "{row}");
+        }
         assert!(!s.path("seq.partial").exists());
     }
 }

@@ -58,6 +58,20 @@ pub struct ContactState {
     /// Demonstrated base pose, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base: Option<BasePose>,
+    /// Where a detected state lies in its recording (none for an authored state).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recorded: Option<RecordedSpan>,
+}
+
+/// The frames and times of the recording a detected state spans, so that whatever is planned
+/// from the state can be related to the demonstration.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordedSpan {
+    /// First and last frame, in the file's numbering.
+    pub frames: [usize; 2],
+    /// Their times (s).
+    pub time: [f64; 2],
 }
 
 impl ContactState {
@@ -76,7 +90,8 @@ impl ContactState {
 }
 
 /// The format version of a contact sequence (`contact_sequence.json`, authored demonstrations).
-pub type SequenceFormat = mcplan_math::FormatVersion<1, 0>;
+/// 1.1 added a state's `recorded` span.
+pub type SequenceFormat = mcplan_math::FormatVersion<1, 1>;
 
 /// A contact sequence `CS = (C0, Q0) … (Cn, Qn)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -202,7 +217,70 @@ impl ContactSequence {
             {
                 return bad(format!("state {i}: base pose: {e}"));
             }
+            if let Some(r) = &s.recorded
+                && !(r.frames[0] <= r.frames[1] && r.time.iter().all(|t| t.is_finite()) && r.time[0] <= r.time[1])
+            {
+                return bad(format!(
+                    "state {i}: recorded span frames {:?} at {:?} s is not an ordered, finite interval",
+                    r.frames, r.time
+                ));
+            }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const AUTHORED: &str = r#"
+source = "authored"
+[[state]]
+label = "G"
+contact = [{ name = "LFoot", surface = "ground", position = [0.0, 0.1, 0.0] }]
+"#;
+
+    #[test]
+    fn a_recorded_span_reads_back_and_an_authored_state_has_none() {
+        let authored = ContactSequence::from_toml(AUTHORED).unwrap();
+        assert_eq!(authored.states[0].recorded, None);
+        let mut detected = authored.clone();
+        detected.states[0].recorded = Some(RecordedSpan {
+            frames: [12, 40],
+            time: [0.48, 1.6],
+        });
+        let back = ContactSequence::from_json(&serde_json::to_string(&detected).unwrap()).unwrap();
+        assert_eq!(back, detected);
+        let toml_back = ContactSequence::from_toml(&toml::to_string(&detected).unwrap()).unwrap();
+        assert_eq!(toml_back.states[0].recorded, detected.states[0].recorded);
+        // Written without a span, a state has no `recorded` key (files of 1.0 are unchanged).
+        assert!(!serde_json::to_string(&authored).unwrap().contains("recorded"));
+    }
+
+    #[test]
+    fn a_disordered_or_non_finite_span_is_refused_in_one_line() {
+        for (frames, time) in [
+            ([40, 12], [0.48, 1.6]),
+            ([12, 40], [1.6, 0.48]),
+            ([12, 40], [f64::NAN, 1.6]),
+        ] {
+            let mut seq = ContactSequence::from_toml(AUTHORED).unwrap();
+            seq.states[0].recorded = Some(RecordedSpan { frames, time });
+            let e = seq.validate().unwrap_err().to_string();
+            assert!(e.contains("state 0: recorded span") && !e.contains('\n'), "{e}");
+        }
+        let text = AUTHORED.replace(
+            "label = \"G\"",
+            "label = \"G\"\nrecorded = { frames = [3, 1], time = [0.0, 1.0] }",
+        );
+        let e = ContactSequence::from_toml(&text).unwrap_err().to_string();
+        assert!(e.contains("recorded span"), "{e}");
+    }
+
+    #[test]
+    fn a_version_1_0_file_still_reads() {
+        let text = format!("schema_version = \"1.0\"\n{AUTHORED}");
+        assert!(ContactSequence::from_toml(&text).is_ok());
     }
 }

@@ -5,7 +5,7 @@ use std::collections::BTreeSet;
 
 use mcplan_math::xyzw;
 use mcplan_scene::{GROUND, Surface};
-use mcplan_sequence::{Contact, ContactSequence, ContactState, StateLabel};
+use mcplan_sequence::{Contact, ContactSequence, ContactState, RecordedSpan, StateLabel};
 
 use super::phases::PhaseSpan;
 use super::runs::Runs;
@@ -68,6 +68,10 @@ pub(super) fn states(
             contacts: contacts(cx, &held, runs, middle),
             posture: None,
             base: None,
+            recorded: Some(RecordedSpan {
+                frames: [frame_no(a), frame_no(b)],
+                time: [rec.times[a], rec.times[b]],
+            }),
         });
         out.phases.push(Phase {
             frames: [frame_no(a), frame_no(b)],
@@ -219,6 +223,13 @@ mod tests {
             let [a, b] = span.frames;
             assert_eq!(phase.frames, [a, b]);
             assert_eq!(phase.time, [f.rec.times[a], f.rec.times[b]]);
+            // The written sequence keeps the same span, so a plan can be related to the recording.
+            let recorded = state.recorded.expect("a detected state says where it was recorded");
+            assert_eq!((recorded.frames, recorded.time), (phase.frames, phase.time));
+            if i > 0 {
+                let before = out.states[i - 1].recorded.unwrap();
+                assert!(before.frames[1] < recorded.frames[0] && before.time[1] < recorded.time[0]);
+            }
             // The contacts: the phase's runs, each overlapping it, and the feet added.
             let mut expected: Vec<(String, String)> = Vec::new();
             for run in span.runs.iter().map(|&r| &runs.list[r]) {
